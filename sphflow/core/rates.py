@@ -1,0 +1,191 @@
+"""Pair interactions, gather form: each particle sums over its neighbours and writes its own slots.
+
+Equations (seed paper, eqs. 1-3):
+  continuity  drho_i/dt = sum_j m_j (v_i - v_j) . grad_i W_ij               [+ delta-SPH]
+  momentum    dv_i/dt   = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij + g
+  Monaghan artificial viscosity  Pi_ij = -alpha c0 mu_ij / rho_bar_ij   when v_ij . x_ij < 0,
+  mu_ij = h v_ij . x_ij / (r_ij^2 + 0.01 h^2).
+Density diffusion (Molteni & Colagrossi 2009), fluid-fluid pairs only:
+  + 2 delta h c0 sum_j (rho_j - rho_i) (x_ji . grad_i W_ij) / (r_ij^2 + 0.01 h^2) m_j / rho_j.
+Walls and bodies (kind != 0) carry the pressure of Adami, Hu & Adams (2012), eq. 27:
+  p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
+with a_w the wall particle's own acceleration (zero for a fixed tank), and the density that the
+Tait law gives for p_w. Negative wall pressures are clipped to zero so walls never pull fluid.
+
+The kernel id and the density-diffusion switch are compile-time literals (``numba.literally``):
+each combination is compiled (and cached) once, and what a scene does not use is not in its loop.
+Every sum runs over the neighbours in the fixed sorted order, so results do not depend on the
+number of threads.
+"""
+
+import math
+
+import numba as nb
+from .eos import density, pressure
+from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, U, V, VMAX_MU, X, Y
+from .kernels import SUPPORT, kernel_f, kernel_w
+
+NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
+
+
+@nb.njit(parallel=True, cache=True)
+def fluid_pressure(f, w, ik, rho0, b):
+    """Pressure and p/rho^2 of every fluid particle, once per step."""
+    rho = f[RHO]
+    kind = ik[KIND]
+    for i in nb.prange(rho.size):
+        if kind[i] == FLUID:
+            p = pressure(rho[i], rho0, b)
+            w[P, i] = p
+            w[PR, i] = p / (rho[i] * rho[i])
+
+
+@nb.njit(parallel=True, cache=True)
+def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx, gy, rho0, b):
+    """Adami et al. (2012) pressure of every wall and body particle from its fluid neighbours."""
+    kernel = nb.literally(kernel)
+    x = f[X]
+    y = f[Y]
+    rho = f[RHO]
+    kind = ik[KIND]
+    p = w[P]
+    inv_h = 1.0 / h
+    supp2 = (SUPPORT * h) ** 2
+    for i in nb.prange(x.size):
+        if kind[i] == FLUID:
+            continue
+        xi = x[i]
+        yi = y[i]
+        # gravity minus the wall particle's own acceleration (Adami et al. 2012, eq. 27)
+        bx = gx - f[AX, i]
+        by = gy - f[AY, i]
+        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
+        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        sw = 0.0
+        sp = 0.0
+        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = ry * ncx
+            j0 = cell_start[row + max(cx - 1, 0)]
+            j1 = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            for j in range(j0, j1):
+                if kind[j] != FLUID:
+                    continue
+                dx = xi - x[j]
+                dy = yi - y[j]
+                r2 = dx * dx + dy * dy
+                if r2 >= supp2:
+                    continue
+                wij = kernel_w(kernel, math.sqrt(r2), inv_h)
+                sw += wij
+                sp += (p[j] + rho[j] * (bx * dx + by * dy)) * wij
+        pw = sp / sw if sw > 0.0 else 0.0
+        if pw < 0.0:
+            pw = 0.0
+        rw = density(pw, rho0, b)
+        p[i] = pw
+        f[RHO, i] = rw
+        w[PR, i] = pw / (rw * rw)
+
+
+@nb.njit(parallel=True, cache=True)
+def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
+                kernel, use_delta, gx, gy):
+    """Continuity and momentum rates of every fluid particle (gather over all neighbours)."""
+    kernel = nb.literally(kernel)
+    use_delta = nb.literally(use_delta)
+    x = f[X]
+    y = f[Y]
+    u = f[U]
+    v = f[V]
+    rho = f[RHO]
+    m = f[M]
+    kind = ik[KIND]
+    pr = w[PR]
+    inv_h = 1.0 / h
+    supp2 = (SUPPORT * h) ** 2
+    eta2 = 0.01 * h * h
+    visc = alpha * c0 * h  # alpha c0 mu_ij = visc * (v_ij . x_ij) / (r^2 + eta^2)
+    diff = 2.0 * delta * h * c0
+    for i in nb.prange(x.size):
+        if kind[i] != FLUID:
+            continue
+        xi = x[i]
+        yi = y[i]
+        ui = u[i]
+        vi = v[i]
+        rhoi = rho[i]
+        pri = pr[i]
+        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
+        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        ax = 0.0
+        ay = 0.0
+        dr = 0.0
+        mumax = 0.0
+        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = ry * ncx
+            j0 = cell_start[row + max(cx - 1, 0)]
+            j1 = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            for j in range(j0, j1):
+                dx = xi - x[j]
+                dy = yi - y[j]
+                r2 = dx * dx + dy * dy
+                if r2 >= supp2:
+                    continue
+                fij = kernel_f(kernel, math.sqrt(r2), inv_h)
+                du = ui - u[j]
+                dv = vi - v[j]
+                vdotr = du * dx + dv * dy
+                mj = m[j]
+                mf = mj * fij
+                dr += mf * vdotr
+                coef = pri + pr[j]
+                if vdotr < 0.0:
+                    mu = vdotr / (r2 + eta2)  # mu_ij / h
+                    coef -= visc * mu / (0.5 * (rhoi + rho[j]))
+                    mu = -h * mu
+                    if mu > mumax:
+                        mumax = mu
+                ax -= coef * mf * dx
+                ay -= coef * mf * dy
+                if use_delta:
+                    if kind[j] == FLUID:
+                        dr -= diff * (rho[j] - rhoi) * fij * r2 / (r2 + eta2) * mj / rho[j]
+        f[AX, i] = ax + gx
+        f[AY, i] = ay + gy
+        f[DRHO, i] = dr
+        w[VMAX_MU, i] = mumax
+
+
+@nb.njit(parallel=True, cache=True)
+def step_limits(f, w, ik, scratch):
+    """Largest fluid speed, acceleration and viscous |mu| (for the time step), and the number
+    of fluid particles with a non-finite value. ``scratch`` is (4, NCHUNK); fixed chunks make
+    the reduction independent of the thread count."""
+    n = f.shape[1]
+    kind = ik[KIND]
+    cv = scratch[0]
+    ca = scratch[1]
+    cm = scratch[2]
+    bad = scratch[3]
+    size = (n + NCHUNK - 1) // NCHUNK
+    for c in nb.prange(NCHUNK):
+        vmax = 0.0
+        amax = 0.0
+        mmax = 0.0
+        nbad = 0
+        for i in range(c * size, min((c + 1) * size, n)):
+            if kind[i] != FLUID:
+                continue
+            s2 = f[U, i] ** 2 + f[V, i] ** 2
+            a2 = f[AX, i] ** 2 + f[AY, i] ** 2
+            if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(f[RHO, i])):
+                nbad += 1
+                continue
+            vmax = max(vmax, s2)
+            amax = max(amax, a2)
+            mmax = max(mmax, w[VMAX_MU, i])
+        cv[c] = vmax
+        ca[c] = amax
+        cm[c] = mmax
+        bad[c] = nbad
+    return math.sqrt(cv.max()), math.sqrt(ca.max()), cm.max(), int(bad.sum())

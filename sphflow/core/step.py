@@ -1,0 +1,180 @@
+"""The compiled step assembled from the core kernels, with per-phase timers.
+
+``Stepper`` owns the preallocated particle arrays (double-buffered for the cell sort) and calls
+the Numba functions in order. It takes plain numbers (``Params``), never a config object.
+"""
+
+import time
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from . import cells, integrate, rates
+from .eos import tait_b
+from .fields import AX, AY, DRHO, FLUID, KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, Y
+from .kernels import SUPPORT
+
+PHASES = ("neighbours", "rates", "integration")
+
+
+def specialise(dispatcher, args, literal_positions):
+    """Compile (or load from cache) ``dispatcher`` for ``args`` with the arguments at
+    ``literal_positions`` as compile-time literals, and return the compiled entry point.
+
+    Calling the entry point skips Numba's dispatch, which for ``numba.literally`` arguments
+    would otherwise retry a compilation on every call."""
+    types = [numba.typeof(a) for a in args]
+    for k in literal_positions:
+        types[k] = numba.types.literal(args[k])
+    sig = tuple(types)
+    dispatcher.compile(sig)
+    return dispatcher.overloads[sig].entry_point
+
+
+@dataclass(frozen=True)
+class Params:
+    """Numerical parameters of one run (SI units)."""
+
+    h: float
+    c0: float
+    rho0: float = 1000.0
+    alpha: float = 0.02
+    delta: float = 0.0
+    kernel: int = 1
+    gx: float = 0.0
+    gy: float = -9.81
+    cfl: float = 0.25
+
+    @property
+    def b(self):
+        return tait_b(self.rho0, self.c0)
+
+
+class Stepper:
+    """Advance a particle set by kick-drift-kick steps with adaptive dt.
+
+    Particles are stored in cell order; ``pid`` maps each sorted slot to the particle's
+    original index, and ``snapshot`` returns fields in the original order.
+    """
+
+    def __init__(self, x, y, u, v, rho, m, kind, box, params: Params):
+        n = x.size
+        self.n = n
+        self.params = params
+        self.f = np.zeros((NF, n))
+        self.f_tmp = np.zeros((NF, n))
+        self.ik = np.zeros((NI, n), dtype=np.int64)
+        self.ik_tmp = np.zeros((NI, n), dtype=np.int64)
+        self.w = np.zeros((NW, n))
+        for row, val in ((X, x), (Y, y), (U, u), (V, v), (RHO, rho), (M, m)):
+            self.f[row] = val
+        self.ik[KIND] = kind
+        self.ik[PID] = np.arange(n)
+        self.grid = cells.Grid(*box, SUPPORT * params.h)
+        self.keys = np.zeros(n, dtype=np.int64)
+        self.order = np.zeros(n, dtype=np.int64)
+        self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
+        self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
+        self.scratch = np.zeros((4, rates.NCHUNK))
+        self.timers = dict.fromkeys(PHASES, 0.0)
+        self.use_delta = params.delta > 0.0
+        self.limits = (0.0, 0.0, 0.0, 0)
+        self.evaluations = 0
+        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
+        self._fluid_rates = specialise(rates.fluid_rates, self._rate_args(), (13, 14))
+
+    def _grid_args(self):
+        g = self.grid
+        return (self.cell_start, g.nx, g.ny, g.x0, g.y0, 1.0 / g.size)
+
+    def _wall_args(self):
+        p = self.params
+        return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.kernel, p.gx, p.gy,
+                p.rho0, p.b)
+
+    def _rate_args(self):
+        p = self.params
+        return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.c0, p.alpha, p.delta,
+                p.kernel, self.use_delta, p.gx, p.gy)
+
+    # -- phases -------------------------------------------------------------------------
+    def sort(self):
+        g = self.grid
+        cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
+        cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
+        cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp)
+        self.f, self.f_tmp = self.f_tmp, self.f
+        self.ik, self.ik_tmp = self.ik_tmp, self.ik
+
+    def compute_rates(self):
+        p = self.params
+        rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b)
+        self._wall_pressure(*self._wall_args())
+        self._fluid_rates(*self._rate_args())
+
+    def evaluate(self):
+        """Neighbour sort and all rates at the current state (one force evaluation)."""
+        t0 = time.perf_counter()
+        self.sort()
+        t1 = time.perf_counter()
+        self.compute_rates()
+        t2 = time.perf_counter()
+        self.timers["neighbours"] += t1 - t0
+        self.timers["rates"] += t2 - t1
+
+    def prepare(self):
+        """Rates, pressures and time-step limits at the initial state."""
+        self.evaluate()
+        self.limits = rates.step_limits(self.f, self.w, self.ik, self.scratch)
+
+    def next_dt(self):
+        """dt = CFL min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|)) from the last evaluation."""
+        p = self.params
+        vmax, amax, mumax, _ = self.limits
+        dt = p.h / (p.c0 + max(vmax, mumax))
+        if amax > 0.0:
+            dt = min(dt, np.sqrt(p.h / amax))
+        return p.cfl * dt
+
+    def step(self, dt):
+        """One symplectic step of size dt (two force evaluations: at the start of the step and
+        at the half step); returns (vmax, amax, mumax, n_nonfinite) at the new state."""
+        self.evaluate()
+        t0 = time.perf_counter()
+        integrate.predictor(self.f, self.ik, dt)
+        t1 = time.perf_counter()
+        self.evaluate()
+        t2 = time.perf_counter()
+        integrate.corrector(self.f, self.ik, dt)
+        self.limits = rates.step_limits(self.f, self.w, self.ik, self.scratch)
+        t3 = time.perf_counter()
+        self.timers["integration"] += (t1 - t0) + (t3 - t2)
+        self.evaluations += 2
+        return self.limits
+
+    # -- views ---------------------------------------------------------------------------
+    def snapshot(self):
+        """x, y, u, v, rho, p in the original particle order (copies)."""
+        pid = self.ik[PID]
+        out = {}
+        for name, arr in (("x", self.f[X]), ("y", self.f[Y]), ("u", self.f[U]),
+                          ("v", self.f[V]), ("rho", self.f[RHO]), ("p", self.w[P])):
+            o = np.empty(self.n)
+            o[pid] = arr
+            out[name] = o
+        return out
+
+    def kind(self):
+        k = np.empty(self.n, dtype=np.int8)
+        k[self.ik[PID]] = self.ik[KIND]
+        return k
+
+    def totals(self, y_ref=0.0):
+        return integrate.fluid_totals(self.f, self.ik, self.params.gy, y_ref)
+
+    def fluid_mask(self):
+        return self.ik[KIND] == FLUID
+
+
+__all__ = ["Params", "Stepper", "PHASES", "AX", "AY", "DRHO"]
