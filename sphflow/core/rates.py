@@ -5,8 +5,11 @@ Equations (seed paper, eqs. 1-3):
   momentum    dv_i/dt   = -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij) grad_i W_ij + g
   Monaghan artificial viscosity  Pi_ij = -alpha c0 mu_ij / rho_bar_ij   when v_ij . x_ij < 0,
   mu_ij = h v_ij . x_ij / (r_ij^2 + 0.01 h^2).
-Density diffusion (Molteni & Colagrossi 2009), fluid-fluid pairs only:
-  + 2 delta h c0 sum_j (rho_j - rho_i) (x_ji . grad_i W_ij) / (r_ij^2 + 0.01 h^2) m_j / rho_j.
+Density diffusion (Molteni & Colagrossi 2009), fluid-fluid pairs only, with the hydrostatic part
+of the density difference taken out (Fourtakas et al. 2019) so that diffusion does not fight
+the hydrostatic density gradient:
+  + 2 delta h c0 sum_j (rho_ji - rho_ji^H) (x_ji . grad_i W_ij) / (r_ij^2 + 0.01 h^2) m_j / rho_j,
+  rho_ji^H = rho0 |g| (y_i - y_j) / c0^2 (linearised Tait law; gravity along -y).
 Walls and bodies (kind != 0) carry the pressure of Adami, Hu & Adams (2012), eq. 27:
   p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
 with a_w the wall particle's own acceleration (zero for a fixed tank), and the density that the
@@ -89,7 +92,7 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                kernel, use_delta, gx, gy):
+                kernel, use_delta, gx, gy, rho0):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
@@ -106,6 +109,7 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
     eta2 = 0.01 * h * h
     visc = alpha * c0 * h  # alpha c0 mu_ij = visc * (v_ij . x_ij) / (r^2 + eta^2)
     diff = 2.0 * delta * h * c0
+    hydro = -rho0 * gy / (c0 * c0)  # d rho^H / d(depth)
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue
@@ -149,7 +153,8 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
                 ay -= coef * mf * dy
                 if use_delta:
                     if kind[j] == FLUID:
-                        dr -= diff * (rho[j] - rhoi) * fij * r2 / (r2 + eta2) * mj / rho[j]
+                        drho = rho[j] - rhoi - hydro * dy
+                        dr -= diff * drho * fij * r2 / (r2 + eta2) * mj / rho[j]
         f[AX, i] = ax + gx
         f[AY, i] = ay + gy
         f[DRHO, i] = dr

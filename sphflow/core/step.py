@@ -96,7 +96,7 @@ class Stepper:
     def _rate_args(self):
         p = self.params
         return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.c0, p.alpha, p.delta,
-                p.kernel, self.use_delta, p.gx, p.gy)
+                p.kernel, self.use_delta, p.gx, p.gy, p.rho0)
 
     # -- phases -------------------------------------------------------------------------
     def sort(self):

@@ -1,0 +1,52 @@
+# sphflow: the defaults of every run. Every key is documented in the README.
+defaults:
+  - sphflow_schema
+  - scene: dam_break
+  - solver: wcsph
+  - _self_
+
+threads: null      # Numba threads; null: all cores (more than the cores is allowed, with a warning)
+size: small        # tiny (~2,000) | small (~10,000) | medium (51,800) | large (~200,000) | a particle count
+t_end: null        # physical end time in s; null: the scene's default
+output:
+  dt: null         # physical time between particle snapshots in s; null: the scene's default
+  series_stride: 1 # steps between samples in series.nc
+  progress: auto   # auto (bar on a terminal, else log lines) | bar | log | off
+
+hydra:
+  run:
+    dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: runs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job:
+    name: sphflow
+    chdir: false
+  help:
+    app_name: sphflow
+    header: |-
+      sphflow: weakly-compressible SPH experiments (Numba core, Hydra configs).
+
+      Usage: sphflow [key=value ...]            one run into runs/<date>/<time>/
+             sphflow -m key=a,b [key=c,d ...]   a sweep into runs/multirun/<date>/<time>/<job>/
+      Examples: sphflow scene=hydrostatic size=tiny
+                sphflow -m threads=1,2 size=small,51800
+    footer: |-
+      Top-level keys: threads, size, t_end, output.dt, output.series_stride, output.progress.
+      Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
+      solver.c0, solver.alpha, solver.delta, solver.rho0. Files and their variables: README.
+      Hydra's own options: sphflow --hydra-help
+    template: |-
+      ${hydra.help.header}
+
+      == Configuration groups ==
+      Choose one option of each group with group=option (e.g. scene=hydrostatic)
+
+      $APP_CONFIG_GROUPS
+
+      == Config (the defaults) ==
+      Override anything with key=value (e.g. solver.cfl=0.2 output.dt=0.05)
+
+      $CONFIG
+
+      ${hydra.help.footer}

@@ -1,0 +1,13 @@
+# Weakly-compressible SPH of the seed paper: continuity, momentum with Monaghan viscosity, Tait EOS.
+defaults:
+  - /schema/solver/wcsph@_here_
+  - _self_
+
+kernel: wendland   # wendland (Wendland C2) | cubic (cubic B-spline); support 2h
+h_dx: 1.3          # smoothing length over particle spacing
+cfl: 0.25          # dt = cfl * min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|))
+c0_factor: 10.0    # sound speed = c0_factor * the scene's reference speed
+c0: null           # explicit sound speed in m/s (overrides c0_factor)
+alpha: 0.1         # Monaghan artificial viscosity
+delta: 0.1         # density diffusion (Molteni & Colagrossi 2009, hydrostatic part removed); 0 = off (the paper)
+rho0: 1000.0       # reference density, kg/m^3

@@ -1,0 +1,237 @@
+"""The ``sphflow`` command: the only place that turns a composed config into a run.
+
+Before Hydra starts, the command line is checked: unknown keys and group options, wrong types
+and out-of-range values of a single run give one line naming the key, the value and what is
+allowed, exit status 2, and no run directory. In a sweep (``-m``) the keys and options are
+checked up front; a bad value in one job fails that job alone (its directory keeps the error and
+``status = failed``) while the other jobs run.
+
+Numba fixes its thread pool at import, so the pool is sized here, before the first import, to
+the most threads any job of the command asks for.
+"""
+
+import itertools
+import logging
+import os
+import sys
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from .config import ConfigError, conf_dir, register, validate
+
+log = logging.getLogger("sphflow")
+
+# Hydra's flags; those in _INFO_FLAGS print something and run nothing
+_VALUE_FLAGS = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
+                "--package", "-p", "--experimental-rerun"}
+_INFO_FLAGS = {"--help", "-h", "--hydra-help", "--version", "--cfg", "-c", "--info", "-i",
+               "--shell-completion", "-sc", "--resolve"}
+_MULTIRUN_FLAGS = {"--multirun", "-m"}
+
+
+class UsageError(Exception):
+    """A bad command line; ``str`` is the one line shown to the user."""
+
+
+def split_argv(argv):
+    """(overrides, flags, multirun, info) of a command line."""
+    overrides, flags = [], []
+    multirun = info = False
+    it = iter(argv)
+    for arg in it:
+        if arg.startswith("-") and "=" not in arg.split("-", 2)[-1][:1]:
+            flags.append(arg)
+            if arg in _VALUE_FLAGS:
+                flags.append(next(it, ""))
+            multirun |= arg in _MULTIRUN_FLAGS
+            info |= arg in _INFO_FLAGS or arg.startswith("--info")
+        else:
+            overrides.append(arg)
+    return overrides, flags, multirun, info
+
+
+def _parse(overrides):
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import OverrideParseException
+
+    parser = OverridesParser.create()
+    try:
+        return parser.parse_overrides(overrides)
+    except OverrideParseException as err:
+        first = str(err).strip().splitlines()[0]
+        raise UsageError(f"cannot read the command line: {first}") from None
+
+
+def _values(ov):
+    """Every value a parsed override takes (one for a plain override, several for a sweep)."""
+    if ov.is_sweep_override():
+        return [str(v) for v in ov.sweep_string_iterator()]
+    return [ov.get_value_element_as_str()]
+
+
+def _group_options(group):
+    return sorted(p.stem for p in (conf_dir() / group).glob("*.yaml"))
+
+
+def _compose(overrides):
+    from hydra import compose, initialize_config_dir
+
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def _key_exists(cfg, key):
+    node = cfg
+    for part in key.split("."):
+        if not OmegaConf.is_config(node) or part not in node:
+            return False
+        node = node[part]
+    return True
+
+
+def _allowed_keys(cfg, key):
+    parent = key.rsplit(".", 1)[0] if "." in key else ""
+    node = OmegaConf.select(cfg, parent) if parent else cfg
+    if not OmegaConf.is_dict(node):
+        return ""
+    names = sorted(k for k in node.keys() if not str(k).startswith("_"))
+    return ", ".join(f"{parent + '.' if parent else ''}{k}" for k in names)
+
+
+def check_overrides(overrides, multirun):
+    """Check keys and group options of the command line; for a single run, also compose the
+    config and validate every value. Raises UsageError with one line."""
+    from hydra.errors import HydraException
+    from omegaconf.errors import OmegaConfBaseException
+
+    register()
+    parsed = _parse(overrides)
+    groups = {"scene": _group_options("scene"), "solver": _group_options("solver"),
+              "experiment": _group_options("experiment") if (conf_dir() / "experiment").is_dir()
+              else []}
+    group_choices = []
+    for ov in parsed:
+        key = ov.key_or_group
+        if key.startswith("hydra") or ov.is_delete():
+            continue
+        if key in groups:
+            for value in _values(ov):
+                if value not in groups[key]:
+                    raise UsageError(f"{key}={value} is not known; {key} must be one of "
+                                     f"{', '.join(groups[key]) or '(none available)'}")
+            group_choices.append(f"{ov.get_key_element()}={_values(ov)[0]}")
+    try:
+        base = _compose(group_choices)
+    except (HydraException, OmegaConfBaseException) as err:
+        raise UsageError(str(err).strip().splitlines()[0]) from None
+    for ov in parsed:
+        key = ov.key_or_group
+        if key.startswith("hydra") or key in groups or ov.is_add() or ov.is_force_add():
+            continue
+        if not _key_exists(base, key):
+            raise UsageError(f"unknown key '{key}'; the keys there are: "
+                             f"{_allowed_keys(base, key)}")
+    # every value of a single run (every job of a sweep is checked by the job itself)
+    combos = [[]] if not overrides else None
+    if not multirun:
+        combos = [[o.input_line for o in parsed]]
+    for combo in combos or []:
+        try:
+            cfg = _compose(combo)
+        except (HydraException, OmegaConfBaseException) as err:
+            raise UsageError(_explain(err, parsed)) from None
+        try:
+            validate(cfg)
+        except ConfigError as err:
+            raise UsageError(str(err)) from None
+
+
+def _explain(err, parsed):
+    """One line for a composition error (mostly OmegaConf type errors)."""
+    cause = err.__cause__ or err
+    key = getattr(cause, "full_key", None)
+    if key:
+        value = next((ov.get_value_element_as_str() for ov in parsed
+                      if ov.key_or_group == key), "?")
+        msg = str(cause).strip().splitlines()[0]
+        return f"{key}={value} is not allowed: {msg}"
+    return str(err).strip().splitlines()[0]
+
+
+def max_threads(overrides):
+    """The most threads any job of the command line asks for (0 if it asks for none)."""
+    best = 0
+    try:
+        parsed = _parse(overrides)
+    except UsageError:
+        return 0
+    for ov in parsed:
+        if ov.key_or_group != "threads":
+            continue
+        for v in _values(ov):
+            try:
+                best = max(best, int(float(v)))
+            except ValueError:
+                pass
+    return best
+
+
+def size_numba_pool(overrides):
+    if "NUMBA_NUM_THREADS" in os.environ or "numba" in sys.modules:
+        return
+    want = max(os.cpu_count() or 1, min(max_threads(overrides), 1024))
+    os.environ["NUMBA_NUM_THREADS"] = str(want)
+
+
+def _task(cfg):
+    """Hydra task: one run into Hydra's output directory."""
+    from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
+
+    from .run import run
+
+    hc = HydraConfig.get()
+    out_dir = Path(hc.runtime.output_dir)
+    multirun = hc.mode == RunMode.MULTIRUN
+    try:
+        spec = validate(cfg)
+    except ConfigError as err:
+        (out_dir / "error.txt").write_text(f"status: failed\nerror: {err}\n")
+        log.error("job %s failed: %s", hc.job.num if multirun else "", err)
+        if multirun:
+            raise
+        print(f"sphflow: {err}", file=sys.stderr)
+        sys.exit(2)
+    outcome = run(spec, out_dir)
+    print(f"sphflow: {outcome.status}: wrote {out_dir}", file=sys.stderr)
+    if outcome.status != "completed":
+        (out_dir / "error.txt").write_text(f"status: {outcome.status}\nerror: {outcome.message}\n")
+        if multirun:
+            raise RuntimeError(f"{outcome.status}: {outcome.message}")
+        sys.exit(outcome.exit_code)
+    return outcome.status
+
+
+def main(argv=None):
+    """Console entry point of ``sphflow``."""
+    import hydra
+
+    argv = sys.argv[1:] if argv is None else list(argv)
+    overrides, flags, multirun, info = split_argv(argv)
+    if not info:
+        try:
+            check_overrides(overrides, multirun)
+        except UsageError as err:
+            print(f"sphflow: error: {err}", file=sys.stderr)
+            return 2
+    size_numba_pool(overrides)
+    register()
+    app = hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")(_task)
+    sys.argv = [sys.argv[0], *argv]
+    app()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

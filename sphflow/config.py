@@ -1,0 +1,213 @@
+"""The config schema (dataclasses in Hydra's ConfigStore) and the checks of every value.
+
+Types are enforced by OmegaConf when Hydra composes the config; ranges and choices are checked
+by ``validate``, which turns a composed config into a plain ``RunSpec`` or raises ``ConfigError``
+naming the key, the value and what is allowed. Nothing here imports Numba.
+"""
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, OmegaConf
+
+SIZE_PRESETS = {"tiny": 2_000, "small": 10_000, "medium": 51_800, "large": 200_000}
+MIN_SIZE = 200
+MAX_SIZE = 50_000_000
+KERNEL_NAMES = ("wendland", "cubic")
+PROGRESS_MODES = ("auto", "bar", "log", "off")
+
+
+def conf_dir() -> Path:
+    """The Hydra config directory: the repository's ``conf/`` in a source checkout or an
+    editable install, else the copy shipped inside the package."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here.parent / "conf", here / "conf"):
+        if (candidate / "config.yaml").is_file():
+            return candidate
+    raise FileNotFoundError("sphflow's conf/ directory is missing from the installation")
+
+
+def scene_names():
+    return sorted(p.stem for p in (conf_dir() / "scene").glob("*.yaml"))
+
+
+# -- schema -------------------------------------------------------------------------------
+@dataclass
+class OutputConf:
+    dt: Optional[float] = None  # s between particle snapshots; None: the scene's default
+    series_stride: int = 1  # steps between samples of series.nc
+    progress: str = "auto"  # auto | bar | log | off
+
+
+@dataclass
+class SolverConf:
+    kernel: str = "wendland"
+    h_dx: float = 1.3
+    cfl: float = 0.25
+    c0_factor: float = 10.0  # c0 = c0_factor * the scene's reference speed
+    c0: Optional[float] = None  # m/s; overrides c0_factor when set
+    alpha: float = 0.1  # Monaghan artificial viscosity
+    delta: float = 0.1  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
+    rho0: float = 1000.0
+
+
+@dataclass
+class SceneConf:
+    name: str = MISSING
+    gravity: bool = True
+
+
+@dataclass
+class HydrostaticConf(SceneConf):
+    name: str = "hydrostatic"
+    width: float = 1.0
+    depth: float = 0.5
+    t_end: float = 1.0
+    output_dt: float = 0.1
+
+
+@dataclass
+class DamBreakConf(SceneConf):
+    name: str = "dam_break"
+    column_width: float = 0.146
+    t_end_nondim: float = 2.5
+    output_dt_nondim: float = 0.25
+
+
+@dataclass
+class Config:
+    scene: Any = MISSING
+    solver: SolverConf = field(default_factory=SolverConf)
+    threads: Optional[int] = None  # None: all cores
+    size: Any = "small"  # preset name or total particle count
+    t_end: Optional[float] = None  # s; None: the scene's default
+    output: OutputConf = field(default_factory=OutputConf)
+
+
+SCENE_SCHEMAS = {"hydrostatic": HydrostaticConf, "dam_break": DamBreakConf}
+
+
+def register():
+    cs = ConfigStore.instance()
+    cs.store(name="sphflow_schema", node=Config)
+    for name, node in SCENE_SCHEMAS.items():
+        cs.store(group="schema/scene", name=name, node=node, package="scene")
+    cs.store(group="schema/solver", name="wcsph", node=SolverConf, package="solver")
+
+
+# -- validation ---------------------------------------------------------------------------
+class ConfigError(ValueError):
+    """A bad config value: ``str(err)`` is one line naming the key, the value and what is
+    allowed."""
+
+    def __init__(self, key, value, allowed):
+        self.key = key
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"{key}={value!r} is not allowed; {key} must be {allowed}")
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """A validated run, in plain Python values."""
+
+    scene: str
+    scene_params: dict
+    gravity: bool
+    size: str
+    n_target: int
+    threads: int
+    t_end: Optional[float]
+    output_dt: Optional[float]
+    series_stride: int
+    progress: str
+    kernel: str
+    h_dx: float
+    cfl: float
+    c0_factor: float
+    c0: Optional[float]
+    alpha: float
+    delta: float
+    rho0: float
+    config_yaml: str
+
+
+def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
+            optional=False):
+    if value is None and optional:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(key, value, allowed)
+    if integer and int(value) != value:
+        raise ConfigError(key, value, allowed)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise ConfigError(key, value, allowed)
+    if low is not None and (value < low or (low_open and value == low)):
+        raise ConfigError(key, value, allowed)
+    if high is not None and value > high:
+        raise ConfigError(key, value, allowed)
+    return int(value) if integer else float(value)
+
+
+def _choice(key, value, choices):
+    if value not in choices:
+        raise ConfigError(key, value, "one of " + ", ".join(choices))
+    return value
+
+
+def parse_size(value):
+    """Particle count of a ``size`` value: a preset name or a whole number."""
+    allowed = (f"a preset ({', '.join(SIZE_PRESETS)}) or a whole number of particles from "
+               f"{MIN_SIZE} to {MAX_SIZE}")
+    if isinstance(value, str):
+        if value in SIZE_PRESETS:
+            return value, SIZE_PRESETS[value]
+        try:
+            value = int(value)
+        except ValueError:
+            raise ConfigError("size", value, allowed) from None
+    n = _number("size", value, allowed, MIN_SIZE, MAX_SIZE, integer=True)
+    return str(n), n
+
+
+def validate(cfg) -> RunSpec:
+    """Check every value of a composed config and return the run it describes."""
+    scene = cfg.scene
+    _choice("scene", scene.name, scene_names())
+    params = {k: v for k, v in OmegaConf.to_container(scene, resolve=True).items()
+              if k not in ("name", "gravity")}
+    for key, value in params.items():
+        _number(f"scene.{key}", value, "a positive number", 0.0, low_open=True)
+    size, n_target = parse_size(cfg.size)
+    cores = os.cpu_count() or 1
+    threads = _number("threads", cfg.threads, "a whole number from 1 to 1024 (or null: all "
+                      "cores)", 1, 1024, integer=True, optional=True) or cores
+    t_end = _number("t_end", cfg.t_end, "a positive time in s (or null: the scene's "
+                    "default)", 0.0, low_open=True, optional=True)
+    out = cfg.output
+    output_dt = _number("output.dt", out.dt, "a positive time in s (or null: the scene's "
+                        "default)", 0.0, low_open=True, optional=True)
+    stride = _number("output.series_stride", out.series_stride, "a whole number >= 1", 1,
+                     integer=True)
+    progress = _choice("output.progress", out.progress, PROGRESS_MODES)
+    s = cfg.solver
+    kernel = _choice("solver.kernel", s.kernel, KERNEL_NAMES)
+    h_dx = _number("solver.h_dx", s.h_dx, "a number from 1.0 to 2.5", 1.0, 2.5)
+    cfl = _number("solver.cfl", s.cfl, "a number in (0, 1]", 0.0, 1.0, low_open=True)
+    c0_factor = _number("solver.c0_factor", s.c0_factor, "a number from 1 to 1000", 1.0,
+                        1000.0)
+    c0 = _number("solver.c0", s.c0, "a positive speed in m/s (or null: c0_factor times the "
+                 "scene's reference speed)", 0.0, low_open=True, optional=True)
+    alpha = _number("solver.alpha", s.alpha, "a number from 0 to 10", 0.0, 10.0)
+    delta = _number("solver.delta", s.delta, "a number from 0 to 1 (0: off)", 0.0, 1.0)
+    rho0 = _number("solver.rho0", s.rho0, "a positive density in kg/m^3", 0.0, low_open=True)
+    return RunSpec(
+        scene=scene.name, scene_params=params, gravity=bool(scene.gravity), size=size,
+        n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
+        series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
+        c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0,
+        config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
+    )

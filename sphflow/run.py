@@ -1,0 +1,341 @@
+"""The time loop: builds the scene and the compiled stepper, controls dt, runs the stability
+guard, the recorders and the progress report, and leaves a status in both NetCDF files.
+
+The loop never computes physics itself and never reads a config object: it takes a validated
+``RunSpec`` (plain values) and an output directory.
+"""
+
+import logging
+import math
+import os
+import platform
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .config import RunSpec
+
+log = logging.getLogger("sphflow")
+
+GRAVITY = 9.81
+RHO_BAND = 0.5  # density must stay within rho0 (1 +- RHO_BAND)
+DT_FLOOR = 1e-4  # dt below DT_FLOOR * h / c0 is a collapse
+EXIT_UNSTABLE = 3
+EXIT_INTERRUPTED = 130
+
+
+class Interrupted(Exception):
+    """Raised by the SIGINT/SIGTERM handler to stop the loop cleanly."""
+
+
+@dataclass
+class Outcome:
+    status: str
+    message: str
+    steps: int
+    t: float
+    out_dir: Path
+
+    @property
+    def exit_code(self):
+        return {"completed": 0, "unstable": EXIT_UNSTABLE,
+                "interrupted": EXIT_INTERRUPTED}.get(self.status, 1)
+
+
+def git_commit():
+    """The commit of the sphflow source tree, or None outside a git checkout."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "HEAD"], cwd=Path(__file__).parent,
+                             capture_output=True, text=True, timeout=5)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return out.stdout.strip() or None if out.returncode == 0 else None
+
+
+class Progress:
+    """A tqdm bar on a terminal; otherwise (CI, pipes) a log line every ``every`` seconds."""
+
+    def __init__(self, mode, t_end, every=5.0):
+        if mode == "auto":
+            mode = "bar" if sys.stderr.isatty() else "log"
+        self.mode = mode
+        self.t_end = t_end
+        self.every = every
+        self.start = time.perf_counter()
+        self.last = self.start
+        self.bar = None
+        if mode == "bar":
+            from tqdm import tqdm
+            self.bar = tqdm(total=t_end, unit="s", unit_scale=False, dynamic_ncols=True,
+                            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s "
+                                       "[{elapsed}<{remaining}{postfix}]")
+
+    def update(self, t, steps):
+        now = time.perf_counter()
+        if self.bar is not None:
+            if now - self.last > 0.2:
+                self.bar.n = min(t, self.t_end)
+                self.bar.set_postfix_str(f"{steps / (now - self.start):.0f} steps/s",
+                                         refresh=False)
+                self.bar.refresh()
+                self.last = now
+        elif self.mode == "log" and now - self.last > self.every:
+            rate = t / (now - self.start)
+            eta = (self.t_end - t) / rate if rate > 0 else float("inf")
+            log.info("t = %.5g / %.5g s, step %d, %.0f steps/s, ETA %.0f s", t, self.t_end,
+                     steps, steps / (now - self.start), eta)
+            self.last = now
+
+    def close(self, t, steps):
+        if self.bar is not None:
+            self.bar.n = min(t, self.t_end)
+            self.bar.refresh()
+            self.bar.close()
+
+
+def build(spec: RunSpec):
+    """Scene, particles and numerical parameters of a run (no compilation)."""
+    from .core.kernels import KERNELS
+    from .core.step import Params
+    from .scenes import make_scene
+    from .scenes.base import wall_layers
+
+    scene = make_scene(spec.scene, **spec.scene_params)
+    layers = wall_layers(spec.h_dx)
+    try:
+        dx = scene.spacing(spec.n_target, layers)
+    except ValueError as err:
+        from .config import ConfigError
+        raise ConfigError("size", spec.size, f"a count this scene can lay out ({err})") from None
+    g = GRAVITY if spec.gravity else 0.0
+    c0 = spec.c0 if spec.c0 is not None else spec.c0_factor * scene.v_ref()
+    params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
+                    delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0, gy=-g,
+                    cfl=spec.cfl)
+    particles = scene.particles(dx, layers, spec.rho0, params.b, spec.gravity)
+    return scene, particles, params
+
+
+def compile_core(params):
+    """Compile (or load from Numba's cache) every function the loop calls, on a tiny dummy
+    tank with the same types and literals; returns the seconds it took."""
+    from .core.fields import FLUID, WALL
+    from .core.step import Stepper
+
+    t0 = time.perf_counter()
+    dx = params.h / 1.3
+    xs, ys, ks = [], [], []
+    for i in range(6):
+        for j in range(-3, 4):
+            xs.append((i + 0.5) * dx)
+            ys.append((j + 0.5) * dx)
+            ks.append(WALL if j < 0 else FLUID)
+    x = np.array(xs)
+    y = np.array(ys)
+    kind = np.array(ks, dtype=np.int8)
+    rho = np.full(x.size, params.rho0)
+    z = np.zeros(x.size)
+    st = Stepper(x, y, z, z.copy(), rho, rho * dx * dx, kind,
+                 (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params)
+    st.prepare()
+    st.step(st.next_dt())
+    st.totals()
+    st.snapshot()
+    return time.perf_counter() - t0
+
+
+def _install_signal_handlers():
+    def handler(signum, frame):
+        raise Interrupted(signal.Signals(signum).name)
+
+    previous = {}
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        try:
+            previous[sig] = signal.signal(sig, handler)
+        except ValueError:  # not the main thread
+            pass
+    return previous
+
+
+def run(spec: RunSpec, out_dir) -> Outcome:
+    """Run one simulation into ``out_dir`` (particles.nc, series.nc) and return its outcome."""
+    import numba
+
+    from .core.step import Stepper
+    from .store import ParticleWriter, SeriesWriter
+
+    out_dir = Path(out_dir)
+    cores = os.cpu_count() or 1
+    if spec.threads > cores:
+        log.warning("threads=%d is more than the %d cores of this machine: threads will share "
+                    "cores (timings then measure oversubscription)", spec.threads, cores)
+    if spec.threads > numba.config.NUMBA_NUM_THREADS:
+        raise RuntimeError(
+            f"threads={spec.threads} exceeds Numba's thread pool of "
+            f"{numba.config.NUMBA_NUM_THREADS}; start sphflow with NUMBA_NUM_THREADS >= "
+            f"{spec.threads}")
+    numba.set_num_threads(spec.threads)
+
+    scene, parts, params = build(spec)
+    t_end = spec.t_end if spec.t_end is not None else scene.default_t_end
+    out_dt = spec.output_dt if spec.output_dt is not None else scene.default_output_dt
+    g = -params.gy
+    dx = parts.dx
+    log.info("scene %s: %d particles (%d fluid), dx = %.4g m, h = %.4g m, c0 = %.4g m/s, "
+             "t_end = %.4g s, %d threads", spec.scene, parts.n, parts.n_fluid, dx, params.h,
+             params.c0, t_end, spec.threads)
+
+    compile_s = compile_core(params)
+    log.info("compiled (or loaded from cache) in %.2f s", compile_s)
+    stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
+                      parts.box, params)
+
+    attrs = {
+        "title": f"sphflow {spec.scene} run",
+        "Conventions": "CF-1.8",
+        "sphflow_version": __version__,
+        "git_commit": git_commit(),
+        "numba_version": numba.__version__,
+        "numba_threading_layer": None,
+        "python_version": platform.python_version(),
+        "hostname": platform.node(),
+        "scene": spec.scene,
+        "threads": spec.threads,
+        "size": spec.size,
+        "n_particles": parts.n,
+        "n_fluid": parts.n_fluid,
+        "dx": dx,
+        "h": params.h,
+        "c0": params.c0,
+        "rho0": params.rho0,
+        "gravity": g,
+        "kernel": spec.kernel,
+        "alpha": params.alpha,
+        "delta": params.delta,
+        "cfl": params.cfl,
+        "t_end": t_end,
+        "output_dt": out_dt,
+        "status": "running",
+        "config": spec.config_yaml,
+        **{k: float(v) for k, v in parts.info.items()},
+    }
+    series_meta = dict(getattr(scene, "series_meta", {}))
+    pw = ParticleWriter(out_dir / "particles.nc", stepper.kind(), attrs)
+    sw = SeriesWriter(out_dir / "series.nc", series_meta, attrs)
+    t_output = 0.0
+
+    def sample(t, step, dt):
+        tot = stepper.totals()
+        totals = dict(zip(("kinetic_energy", "potential_energy", "mass", "rho_min", "rho_max",
+                           "x_max", "y_max"), tot))
+        row = {"t": t, "step": step, "dt": dt, "max_speed": stepper.limits[0], **totals}
+        row.update(scene.observe(stepper, totals, dx, params.rho0, g))
+        sw.append(row)
+        return totals
+
+    def snapshot(t):
+        nonlocal t_output
+        t0 = time.perf_counter()
+        pw.write(t, stepper.snapshot())
+        t_output += time.perf_counter() - t0
+
+    status, message = "completed", ""
+    t = 0.0
+    steps = 0
+    previous = _install_signal_handlers()
+    progress = Progress(spec.progress, t_end)
+    wall0 = time.perf_counter()
+    try:
+        stepper.prepare()
+        sample(0.0, 0, 0.0)
+        snapshot(0.0)
+        next_out = out_dt
+        h_over_c = params.h / params.c0
+        eps = 1e-9 * t_end
+        while t < t_end - eps:
+            dt = stepper.next_dt()
+            if not math.isfinite(dt) or dt < DT_FLOOR * h_over_c:
+                status = "unstable"
+                message = (f"time step collapsed to {dt:.3g} s (floor {DT_FLOOR:g} h/c0) at "
+                           f"step {steps}, t = {t:.6g} s")
+                break
+            target = min(next_out, t_end)
+            if t + dt > target - eps:
+                dt = target - t
+            _, _, _, nonfinite = stepper.step(dt)
+            t = target if abs(t + dt - target) <= eps else t + dt
+            steps += 1
+            if nonfinite:
+                status = "unstable"
+                message = f"{nonfinite} fluid particles with NaN or infinite values at step {steps}, t = {t:.6g} s"
+                break
+            if steps % spec.series_stride == 0:
+                totals = sample(t, steps, dt)
+                band = RHO_BAND * params.rho0
+                if not (params.rho0 - band < totals["rho_min"] and totals["rho_max"] < params.rho0 + band):
+                    status = "unstable"
+                    message = (f"fluid density left [{params.rho0 - band:g}, "
+                               f"{params.rho0 + band:g}] kg/m^3 at step {steps}, t = {t:.6g} s "
+                               f"(min {totals['rho_min']:.6g}, max {totals['rho_max']:.6g})")
+                    break
+            if t >= next_out - eps:
+                snapshot(t)
+                next_out += out_dt
+            progress.update(t, steps)
+    except (Interrupted, KeyboardInterrupt) as err:
+        status = "interrupted"
+        message = f"stopped by {err or 'SIGINT'} at step {steps}, t = {t:.6g} s"
+    except Exception as err:  # noqa: BLE001 - recorded in the files, then re-raised
+        status = "failed"
+        message = f"{type(err).__name__}: {err}"
+        raise
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        wall = time.perf_counter() - wall0
+        progress.close(t, steps)
+        final = dict(attrs)
+        try:
+            if pw.last_time is None or pw.last_time < t:
+                snapshot(t)
+            if steps % spec.series_stride != 0:
+                sample(t, steps, 0.0)
+            series = sw.columns()
+            if status == "completed":
+                final.update(scene.score(series, stepper.snapshot(), stepper.kind(), dx,
+                                         params.rho0, g))
+        except Exception as err:  # noqa: BLE001 - never lose the files over a late error
+            log.error("could not finish the output: %s", err)
+        loop = max(wall - t_output, 1e-12)
+        final.update({
+            "status": status,
+            "status_message": message,
+            "steps": steps,
+            "t_final": t,
+            "force_evaluations": stepper.evaluations,
+            "wall_time_s": loop,
+            "compile_time_s": compile_s,
+            "particle_steps_per_s": parts.n * steps / loop,
+            "particle_evaluations_per_s": parts.n * stepper.evaluations / loop,
+            "numba_threading_layer": numba.threading_layer(),
+            **{f"time_{k}_s": v for k, v in stepper.timers.items()},
+            "time_output_s": t_output,
+        })
+        for writer in (pw, sw):
+            writer.set_attrs(final)
+            writer.close()
+    if status == "completed":
+        log.info("completed %d steps to t = %.5g s in %.2f s (%.3g particle-steps/s)", steps,
+                 t, loop, parts.n * steps / loop)
+        for k, v in final.items():
+            if k.startswith("error_"):
+                log.info("%s = %.4g", k, v)
+    else:
+        log.error("%s: %s", status, message)
+    return Outcome(status, message, steps, t, out_dir)

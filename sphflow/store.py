@@ -1,0 +1,167 @@
+"""NetCDF files of a run: the data contract, incremental writers and readers.
+
+particles.nc  dims (time, particle): x, y, u, v, rho, p over (time, particle); kind over particle.
+series.nc     dim t: dt, kinetic_energy, ... and the scene's observables, one sample per stride.
+Both carry CF-style ``units`` and ``long_name`` on every variable and the run's provenance and
+timings as global attributes. Writers append and sync as the run goes, so a killed run leaves
+readable files up to its last flush.
+"""
+
+import time
+from pathlib import Path
+
+import netCDF4
+import numpy as np
+import xarray as xr
+
+PARTICLE_VARS = {
+    "x": ("m", "horizontal position"),
+    "y": ("m", "vertical position (calm water surface or tank bottom as the scene says)"),
+    "u": ("m s-1", "horizontal velocity"),
+    "v": ("m s-1", "vertical velocity"),
+    "rho": ("kg m-3", "density"),
+    "p": ("Pa", "pressure"),
+}
+
+SERIES_VARS = {
+    "dt": ("s", "time step"),
+    "kinetic_energy": ("J m-1", "kinetic energy of the fluid per metre of depth"),
+    "potential_energy": ("J m-1", "potential energy of the fluid per metre of depth, from y = 0"),
+    "mass": ("kg m-1", "mass of the fluid per metre of depth"),
+    "rho_min": ("kg m-3", "smallest fluid density"),
+    "rho_max": ("kg m-3", "largest fluid density"),
+    "max_speed": ("m s-1", "largest fluid speed"),
+}
+
+STATUSES = ("running", "completed", "unstable", "interrupted", "failed")
+
+
+def _clean_attrs(attrs):
+    out = {}
+    for k, v in attrs.items():
+        if v is None:
+            continue
+        if isinstance(v, bool):
+            v = int(v)
+        elif isinstance(v, (np.floating, np.integer)):
+            v = v.item()
+        out[k] = v
+    return out
+
+
+class ParticleWriter:
+    """Appends particle snapshots to ``particles.nc``, one record of the unlimited ``time``."""
+
+    def __init__(self, path, kind, attrs):
+        self.path = Path(path)
+        self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
+        self.ds.createDimension("time", None)
+        self.ds.createDimension("particle", kind.size)
+        tv = self.ds.createVariable("time", "f8", ("time",))
+        tv.units = "s"
+        tv.long_name = "physical time"
+        tv.standard_name = "time"
+        pv = self.ds.createVariable("particle", "i8", ("particle",))
+        pv.long_name = "particle index (fixed for the run)"
+        pv[:] = np.arange(kind.size)
+        kv = self.ds.createVariable("kind", "i1", ("particle",))
+        kv.long_name = "particle kind"
+        kv.units = "1"
+        kv.flag_values = np.array([0, 1, 2], dtype=np.int8)
+        kv.flag_meanings = "fluid wall body"
+        kv[:] = kind
+        for name, (units, long_name) in PARTICLE_VARS.items():
+            var = self.ds.createVariable(name, "f8", ("time", "particle"),
+                                         chunksizes=(1, kind.size))
+            var.units = units
+            var.long_name = long_name
+        self.set_attrs(attrs)
+        self.ds.sync()
+        self.count = 0
+        self.last_time = None
+
+    def write(self, t, snap):
+        k = self.count
+        self.ds["time"][k] = t
+        for name in PARTICLE_VARS:
+            self.ds[name][k, :] = snap[name]
+        self.ds.sync()
+        self.count += 1
+        self.last_time = t
+
+    def set_attrs(self, attrs):
+        self.ds.setncatts(_clean_attrs(attrs))
+
+    def close(self):
+        if self.ds.isopen():
+            self.ds.close()
+
+
+class SeriesWriter:
+    """Buffers per-step samples and appends them to ``series.nc`` every ``flush_every`` samples
+    or ``flush_seconds`` of wall time."""
+
+    def __init__(self, path, extra_vars, attrs, flush_every=1000, flush_seconds=5.0):
+        self.path = Path(path)
+        self.vars = {**SERIES_VARS, **extra_vars}
+        self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
+        self.ds.createDimension("t", None)
+        tv = self.ds.createVariable("t", "f8", ("t",))
+        tv.units = "s"
+        tv.long_name = "physical time"
+        tv.standard_name = "time"
+        sv = self.ds.createVariable("step", "i8", ("t",))
+        sv.long_name = "time-step number"
+        sv.units = "1"
+        for name, (units, long_name) in self.vars.items():
+            var = self.ds.createVariable(name, "f8", ("t",), chunksizes=(4096,))
+            var.units = units
+            var.long_name = long_name
+        self.set_attrs(attrs)
+        self.ds.sync()
+        self.buffer = {name: [] for name in ("t", "step", *self.vars)}
+        self.written = 0
+        self.flush_every = flush_every
+        self.flush_seconds = flush_seconds
+        self.last_flush = time.perf_counter()
+
+    def append(self, sample):
+        for name, values in self.buffer.items():
+            values.append(sample.get(name, np.nan))
+        n = len(self.buffer["t"])
+        if n >= self.flush_every or time.perf_counter() - self.last_flush > self.flush_seconds:
+            self.flush()
+
+    def flush(self):
+        n = len(self.buffer["t"])
+        if n:
+            sl = slice(self.written, self.written + n)
+            for name, values in self.buffer.items():
+                self.ds[name][sl] = np.asarray(values)
+                values.clear()
+            self.written += n
+        self.ds.sync()
+        self.last_flush = time.perf_counter()
+
+    def columns(self):
+        """All samples so far (written and buffered) as numpy arrays."""
+        self.flush()
+        return {name: np.asarray(self.ds[name][:]) for name in ("t", "step", *self.vars)}
+
+    def set_attrs(self, attrs):
+        self.ds.setncatts(_clean_attrs(attrs))
+
+    def close(self):
+        if self.ds.isopen():
+            self.flush()
+            self.ds.close()
+
+
+def open_particles(run_dir):
+    """``particles.nc`` of a run directory as an xarray Dataset."""
+    return xr.open_dataset(Path(run_dir) / "particles.nc")
+
+
+def open_series(run_dir):
+    """``series.nc`` of a run directory as an xarray Dataset."""
+    return xr.open_dataset(Path(run_dir) / "series.nc")
