@@ -18,13 +18,13 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from .config import ConfigError, conf_dir, register, validate
+from .config import ConfigError, compose_config, conf_dir, register, validate
 
 log = logging.getLogger("sphflow")
 
 # Hydra's flags; those in _INFO_FLAGS print something and run nothing
 _VALUE_FLAGS = {"--config-path", "-cp", "--config-name", "-cn", "--config-dir", "-cd",
-                "--package", "-p", "--experimental-rerun"}
+                "--package", "-p", "--experimental-rerun", "--cfg", "-c"}
 _INFO_FLAGS = {"--help", "-h", "--hydra-help", "--version", "--cfg", "-c", "--info", "-i",
                "--shell-completion", "-sc", "--resolve"}
 _MULTIRUN_FLAGS = {"--multirun", "-m"}
@@ -40,7 +40,7 @@ def split_argv(argv):
     multirun = info = False
     it = iter(argv)
     for arg in it:
-        if arg.startswith("-") and "=" not in arg.split("-", 2)[-1][:1]:
+        if arg.startswith("-"):
             flags.append(arg)
             if arg in _VALUE_FLAGS:
                 flags.append(next(it, ""))
@@ -72,13 +72,6 @@ def _values(ov):
 
 def _group_options(group):
     return sorted(p.stem for p in (conf_dir() / group).glob("*.yaml"))
-
-
-def _compose(overrides):
-    from hydra import compose, initialize_config_dir
-
-    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
 
 
 def _key_exists(cfg, key):
@@ -122,7 +115,7 @@ def check_overrides(overrides, multirun):
                                      f"{', '.join(groups[key]) or '(none available)'}")
             group_choices.append(f"{ov.get_key_element()}={_values(ov)[0]}")
     try:
-        base = _compose(group_choices)
+        base = compose_config(group_choices)
     except (HydraException, OmegaConfBaseException) as err:
         raise UsageError(str(err).strip().splitlines()[0]) from None
     for ov in parsed:
@@ -138,7 +131,7 @@ def check_overrides(overrides, multirun):
         combos = [[o.input_line for o in parsed]]
     for combo in combos or []:
         try:
-            cfg = _compose(combo)
+            cfg = compose_config(combo)
         except (HydraException, OmegaConfBaseException) as err:
             raise UsageError(_explain(err, parsed)) from None
         try:

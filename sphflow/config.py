@@ -98,6 +98,20 @@ def register():
     cs.store(group="schema/solver", name="wcsph", node=SolverConf, package="solver")
 
 
+def compose_config(overrides=()):
+    """The config Hydra composes for ``overrides`` (without running anything)."""
+    from hydra import compose, initialize_config_dir
+
+    register()
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def run_spec(overrides=()):
+    """The validated ``RunSpec`` for command-line style ``overrides`` (for scripts and tests)."""
+    return validate(compose_config(overrides))
+
+
 # -- validation ---------------------------------------------------------------------------
 class ConfigError(ValueError):
     """A bad config value: ``str(err)`` is one line naming the key, the value and what is

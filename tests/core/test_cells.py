@@ -1,0 +1,65 @@
+import numpy as np
+
+from sphflow.core.cells import Grid, cell_keys, counting_sort, reorder
+from sphflow.core.fields import NF, NI, X, Y
+
+
+def _sorted(x, y, grid):
+    f = np.zeros((NF, x.size))
+    f[X], f[Y] = x, y
+    keys = np.zeros(x.size, dtype=np.int64)
+    cell_keys(f, grid.x0, grid.y0, 1.0 / grid.size, grid.nx, grid.ny, keys)
+    start = np.zeros(grid.ncells + 1, dtype=np.int64)
+    cursor = np.zeros(grid.ncells, dtype=np.int64)
+    order = np.zeros(x.size, dtype=np.int64)
+    counting_sort(keys, start, cursor, order)
+    return keys, start, order
+
+
+def test_counting_sort_is_a_stable_sort_by_cell():
+    rng = np.random.default_rng(0)
+    x, y = rng.uniform(0, 1, 500), rng.uniform(0, 1, 500)
+    grid = Grid(0, 0, 1, 1, 0.1)
+    keys, start, order = _sorted(x, y, grid)
+    np.testing.assert_array_equal(order, np.argsort(keys, kind="stable"))
+    assert start[0] == 0 and start[-1] == x.size
+    for c in range(grid.ncells):
+        assert np.all(keys[order[start[c]:start[c + 1]]] == c)
+
+
+def test_particles_outside_the_box_are_clamped_into_edge_cells():
+    grid = Grid(0, 0, 1, 1, 0.25)
+    keys, _, _ = _sorted(np.array([-5.0, 7.0, 0.5]), np.array([-1.0, 9.0, 0.5]), grid)
+    assert keys[0] == 0
+    assert keys[1] == grid.ncells - 1
+    assert keys[2] == 2 * grid.nx + 2
+
+
+def test_three_by_three_cells_hold_every_neighbour():
+    rng = np.random.default_rng(3)
+    n = 800
+    x, y = rng.uniform(-0.2, 1.2, n), rng.uniform(-0.2, 1.4, n)  # some outside the box
+    radius = 0.1
+    grid = Grid(0, 0, 1, 1, radius)
+    keys, start, order = _sorted(x, y, grid)
+    xs, ys = x[order], y[order]
+    for i in range(0, n, 7):
+        cx, cy = keys[order[i]] % grid.nx, keys[order[i]] // grid.nx
+        found = set()
+        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
+            j0 = start[ry * grid.nx + max(cx - 1, 0)]
+            j1 = start[ry * grid.nx + min(cx + 1, grid.nx - 1) + 1]
+            found.update(range(j0, j1))
+        near = np.nonzero(np.hypot(xs - xs[i], ys - ys[i]) < radius)[0]
+        assert set(near) <= found
+
+
+def test_reorder_gathers_every_field():
+    rng = np.random.default_rng(5)
+    f = rng.uniform(size=(NF, 50))
+    ik = rng.integers(0, 9, size=(NI, 50))
+    order = rng.permutation(50)
+    f2, ik2 = np.empty_like(f), np.empty_like(ik)
+    reorder(order, f, f2, ik, ik2)
+    np.testing.assert_array_equal(f2, f[:, order])
+    np.testing.assert_array_equal(ik2, ik[:, order])

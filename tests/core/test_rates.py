@@ -1,0 +1,91 @@
+import numba
+import numpy as np
+import pytest
+
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, P, RHO, U, V, WALL, X, Y
+from sphflow.core.step import Params, Stepper
+
+
+def _cloud(n_side=14, seed=0, walls=False, delta=0.0, gy=0.0, kernel=1):
+    """A jittered block of fluid with random velocities and densities (and optionally walls)."""
+    rng = np.random.default_rng(seed)
+    dx = 0.01
+    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
+    x = (ix.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
+    y = (iy.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
+    kind = np.zeros(x.size, dtype=np.int8)
+    if walls:
+        wx = (np.arange(-3, n_side + 3) + 0.5) * dx
+        for layer in range(1, 4):
+            x = np.concatenate([x, wx])
+            y = np.concatenate([y, np.full(wx.size, -(layer - 0.5) * dx)])
+            kind = np.concatenate([kind, np.full(wx.size, WALL, dtype=np.int8)])
+    n = x.size
+    u, v = rng.normal(0, 0.3, n), rng.normal(0, 0.3, n)
+    u[kind != FLUID] = 0.0
+    v[kind != FLUID] = 0.0
+    rho = 1000.0 * (1 + rng.uniform(-0.01, 0.01, n))
+    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=delta, kernel=kernel, gy=gy)
+    box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.05)
+    return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
+
+
+@pytest.mark.parametrize("kernel", [1, 2])
+@pytest.mark.parametrize("delta", [0.0, 0.1])
+def test_pair_forces_conserve_linear_and_angular_momentum(kernel, delta):
+    st = _cloud(kernel=kernel, delta=delta)
+    st.prepare()
+    f = st.f
+    m = f[M]
+    fx, fy = m * f[AX], m * f[AY]
+    scale = np.sum(np.abs(fx)) + np.sum(np.abs(fy))
+    assert abs(fx.sum()) < 1e-12 * scale
+    assert abs(fy.sum()) < 1e-12 * scale
+    torque = np.sum(f[X] * fy - f[Y] * fx)
+    assert abs(torque) < 1e-11 * scale * f[X].max()
+
+
+def test_fluid_at_rest_has_no_density_rate_and_uniform_pressure_no_force():
+    st = _cloud()
+    st.f[U] = 0.0
+    st.f[V] = 0.0
+    st.f[RHO] = 1000.0
+    st.prepare()
+    assert np.all(st.f[DRHO] == 0.0)
+    np.testing.assert_array_equal(st.w[P], 0.0)
+    assert np.all(st.f[AX] == 0.0) and np.all(st.f[AY] == 0.0)
+
+
+def test_compression_raises_density():
+    st = _cloud()
+    cx, cy = st.f[X].mean(), st.f[Y].mean()
+    st.f[U] = -(st.f[X] - cx)  # converging flow
+    st.f[V] = -(st.f[Y] - cy)
+    st.prepare()
+    interior = (np.abs(st.f[X] - cx) < 0.03) & (np.abs(st.f[Y] - cy) < 0.03)
+    assert np.all(st.f[DRHO][interior] > 0.0)
+
+
+def test_wall_pressure_is_hydrostatic_extrapolation_and_never_negative():
+    st = _cloud(walls=True, gy=-9.81)
+    st.f[U] = 0.0
+    st.f[V] = 0.0
+    st.prepare()
+    kind = st.ik[KIND]
+    pw = st.w[P][kind == WALL]
+    assert np.all(pw >= 0.0)
+    # a deeper wall layer carries more pressure than the one above it (gravity term)
+    yw = st.f[Y][kind == WALL]
+    top, second = pw[np.isclose(yw, -0.005)], pw[np.isclose(yw, -0.015)]
+    assert second[5:-5].mean() > top[5:-5].mean()
+
+
+def test_rates_do_not_depend_on_the_thread_count():
+    results = []
+    for threads in (1, numba.config.NUMBA_NUM_THREADS):
+        numba.set_num_threads(threads)
+        st = _cloud(n_side=30, delta=0.1, walls=True, gy=-9.81)
+        st.prepare()
+        results.append(st.f.copy())
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    np.testing.assert_array_equal(results[0], results[1])

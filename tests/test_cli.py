@@ -1,0 +1,77 @@
+"""The sphflow command line, through a subprocess as a user runs it."""
+
+import os
+import subprocess
+import sys
+
+import pytest
+import xarray as xr
+
+from sphflow.cli import max_threads, split_argv
+
+
+def sphflow(*args, cwd):
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.run([sys.executable, "-m", "sphflow.cli", *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_split_argv_separates_flags_and_overrides():
+    overrides, flags, multirun, info = split_argv(["-m", "threads=1,2", "--cfg", "job"])
+    assert overrides == ["threads=1,2"] and multirun and info
+    assert flags == ["-m", "--cfg", "job"]
+
+
+def test_max_threads_reads_sweeps_and_ranges():
+    assert max_threads(["threads=1,2,16"]) == 16
+    assert max_threads(["threads=range(1,5)"]) == 4
+    assert max_threads(["size=tiny"]) == 0
+
+
+def test_a_run_writes_both_files_and_says_where(tmp_path):
+    res = sphflow("scene=hydrostatic", "size=tiny", "t_end=0.02", "output.dt=0.01",
+                  "hydra.run.dir=out", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    assert "wrote" in res.stderr and "out" in res.stderr
+    out = tmp_path / "out"
+    assert (out / ".hydra" / "config.yaml").is_file()
+    assert (out / "sphflow.log").is_file()
+    with xr.open_dataset(out / "particles.nc") as ds:
+        assert ds.attrs["status"] == "completed"
+        assert ds.sizes["time"] == 3  # t = 0, 0.01, 0.02
+
+
+def test_default_run_directory_is_runs_date_time(tmp_path):
+    res = sphflow("scene=hydrostatic", "size=tiny", "t_end=0.001", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    runs = list((tmp_path / "runs").glob("*/*/particles.nc"))
+    assert len(runs) == 1
+
+
+@pytest.mark.parametrize("args, key", [
+    (["scene=nosuch"], "scene"),
+    (["size=0"], "size"),
+    (["size=-3"], "size"),
+    (["size=lots"], "size"),
+    (["threads=0"], "threads"),
+    (["threads=two"], "threads"),
+    (["t_end=-1"], "t_end"),
+    (["solver.cfl=0"], "solver.cfl"),
+    (["solver.kernl=cubic"], "solver.kernl"),
+    (["output.dt=0"], "output.dt"),
+])
+def test_bad_input_is_one_line_naming_the_key(tmp_path, args, key):
+    res = sphflow(*args, cwd=tmp_path)
+    assert res.returncode == 2
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1, res.stderr
+    assert key in lines[0] and lines[0].startswith("sphflow: error:")
+    assert "Traceback" not in res.stderr
+    assert not (tmp_path / "runs").exists()
+
+
+def test_help_lists_groups_and_keys(tmp_path):
+    res = sphflow("--help", cwd=tmp_path)
+    assert res.returncode == 0
+    for word in ("scene", "dam_break", "hydrostatic", "solver", "threads", "size", "t_end"):
+        assert word in res.stdout

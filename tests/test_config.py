@@ -1,0 +1,52 @@
+import pytest
+
+from sphflow.config import (SIZE_PRESETS, ConfigError, compose_config, parse_size, run_spec,
+                            scene_names, validate)
+
+
+def test_defaults_compose_and_validate():
+    spec = run_spec()
+    assert spec.scene == "dam_break"
+    assert spec.size == "small" and spec.n_target == SIZE_PRESETS["small"]
+    assert spec.kernel == "wendland" and spec.h_dx == 1.3 and spec.cfl == 0.25
+    assert spec.threads >= 1
+    assert "scene:" in spec.config_yaml
+
+
+def test_size_presets_and_integers():
+    assert SIZE_PRESETS["medium"] == 51_800
+    assert parse_size("tiny") == ("tiny", 2_000)
+    assert parse_size(51800) == ("51800", 51_800)
+    assert parse_size("12000") == ("12000", 12_000)
+
+
+@pytest.mark.parametrize("value", [0, -5, 3.5, "big", True, 10**9])
+def test_bad_sizes_are_refused(value):
+    with pytest.raises(ConfigError, match="size"):
+        parse_size(value)
+
+
+def test_scene_names_come_from_conf():
+    assert {"dam_break", "hydrostatic"} <= set(scene_names())
+
+
+@pytest.mark.parametrize("override, key", [
+    ("threads=0", "threads"),
+    ("t_end=-1", "t_end"),
+    ("output.dt=0", "output.dt"),
+    ("solver.cfl=0", "solver.cfl"),
+    ("solver.cfl=1.5", "solver.cfl"),
+    ("solver.kernel=gauss", "solver.kernel"),
+    ("solver.h_dx=0.5", "solver.h_dx"),
+    ("solver.delta=-0.1", "solver.delta"),
+    ("solver.c0=-3", "solver.c0"),
+    ("output.progress=loud", "output.progress"),
+    ("output.series_stride=0", "output.series_stride"),
+    ("scene.column_width=-1", "scene.column_width"),
+])
+def test_bad_values_name_their_key(override, key):
+    with pytest.raises(ConfigError) as err:
+        validate(compose_config([override]))
+    assert err.value.key == key
+    assert "\n" not in str(err.value)
+    assert key in str(err.value) and "must be" in str(err.value)

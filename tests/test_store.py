@@ -1,0 +1,74 @@
+"""The NetCDF data contract of particles.nc and series.nc."""
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sphflow.run import run
+from sphflow.store import PARTICLE_VARS, SERIES_VARS, ParticleWriter, SeriesWriter
+
+REQUIRED_ATTRS = ("sphflow_version", "numba_version", "scene", "threads", "size", "n_particles",
+                  "n_fluid", "dx", "h", "c0", "status", "steps", "wall_time_s",
+                  "compile_time_s", "particle_steps_per_s", "time_neighbours_s",
+                  "time_rates_s", "time_integration_s", "time_output_s", "config")
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    from sphflow.config import run_spec
+
+    out = tmp_path_factory.mktemp("run")
+    spec = run_spec(["scene=dam_break", "size=tiny", "t_end=0.025", "output.dt=0.01",
+                     "output.progress=off"])
+    assert run(spec, out).status == "completed"
+    return out
+
+
+def test_particles_nc_has_the_contract_variables(run_dir):
+    with xr.open_dataset(run_dir / "particles.nc") as ds:
+        assert set(PARTICLE_VARS) <= set(ds.data_vars)
+        for name in PARTICLE_VARS:
+            assert ds[name].dims == ("time", "particle")
+            assert ds[name].attrs["units"] and ds[name].attrs["long_name"]
+        assert ds.kind.dims == ("particle",)
+        assert set(np.unique(ds.kind.values)) <= {0, 1, 2}
+        assert int((ds.kind == 0).sum()) == ds.attrs["n_fluid"]
+        assert ds.sizes["particle"] == ds.attrs["n_particles"]
+        for attr in REQUIRED_ATTRS:
+            assert attr in ds.attrs, attr
+        assert ds.attrs["status"] == "completed"
+        assert np.isfinite(ds.x.values).all()
+
+
+def test_snapshots_at_zero_every_output_dt_and_the_end(run_dir):
+    with xr.open_dataset(run_dir / "particles.nc") as ds:
+        np.testing.assert_allclose(ds.time.values, [0.0, 0.01, 0.02, 0.025], atol=1e-12)
+
+
+def test_series_nc_has_one_sample_per_step(run_dir):
+    with xr.open_dataset(run_dir / "series.nc") as s:
+        for name in (*SERIES_VARS, "front_x"):
+            assert s[name].dims == ("t",)
+            assert s[name].attrs["units"] and s[name].attrs["long_name"]
+        assert s.sizes["t"] == s.attrs["steps"] + 1
+        assert np.all(np.diff(s.t.values) > 0)
+        assert s.t.values[-1] == pytest.approx(0.025)
+        np.testing.assert_allclose(s.mass.values, s.mass.values[0], rtol=1e-12)
+        assert "error_front_rms" in s.attrs
+
+
+def test_writers_leave_readable_files_before_close(tmp_path):
+    kind = np.zeros(5, dtype=np.int8)
+    pw = ParticleWriter(tmp_path / "particles.nc", kind, {"status": "running"})
+    pw.write(0.0, {name: np.arange(5.0) for name in PARTICLE_VARS})
+    sw = SeriesWriter(tmp_path / "series.nc", {}, {"status": "running"}, flush_every=2)
+    for k in range(3):
+        sw.append({"t": 0.1 * k, "step": k, "dt": 0.1})
+    with xr.open_dataset(tmp_path / "particles.nc") as ds:
+        assert ds.sizes["time"] == 1
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        assert s.sizes["t"] == 2  # the flushed samples
+    pw.close()
+    sw.close()
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        assert s.sizes["t"] == 3
