@@ -125,19 +125,16 @@ def check_overrides(overrides, multirun):
         if not _key_exists(base, key):
             raise UsageError(f"unknown key '{key}'; the keys there are: "
                              f"{_allowed_keys(base, key)}")
-    # every value of a single run (every job of a sweep is checked by the job itself)
-    combos = [[]] if not overrides else None
-    if not multirun:
-        combos = [[o.input_line for o in parsed]]
-    for combo in combos or []:
-        try:
-            cfg = compose_config(combo)
-        except (HydraException, OmegaConfBaseException) as err:
-            raise UsageError(_explain(err, parsed)) from None
-        try:
-            validate(cfg)
-        except ConfigError as err:
-            raise UsageError(str(err)) from None
+    if multirun:
+        return  # every job of a sweep checks its own values (a bad one fails that job alone)
+    try:
+        cfg = compose_config([o.input_line for o in parsed])
+    except (HydraException, OmegaConfBaseException) as err:
+        raise UsageError(_explain(err, parsed)) from None
+    try:
+        validate(cfg)
+    except ConfigError as err:
+        raise UsageError(str(err)) from None
 
 
 def _explain(err, parsed):

@@ -202,7 +202,6 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         "sphflow_version": __version__,
         "git_commit": git_commit(),
         "numba_version": numba.__version__,
-        "numba_threading_layer": None,
         "python_version": platform.python_version(),
         "hostname": platform.node(),
         "scene": spec.scene,

@@ -194,3 +194,27 @@ def step_limits(f, w, ik, scratch):
         cm[c] = mmax
         bad[c] = nbad
     return math.sqrt(cv.max()), math.sqrt(ca.max()), cm.max(), int(bad.sum())
+
+
+@nb.njit(parallel=True, cache=True)
+def neighbour_count(f, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, counts):
+    """Number of neighbours within the support (itself excluded) of every fluid particle:
+    the pair interactions one gather evaluation computes (for benchmarks)."""
+    x = f[X]
+    y = f[Y]
+    kind = ik[KIND]
+    supp2 = (SUPPORT * h) ** 2
+    for i in nb.prange(x.size):
+        counts[i] = 0
+        if kind[i] != FLUID:
+            continue
+        cx = min(max(int((x[i] - x0) * inv_cs), 0), ncx - 1)
+        cy = min(max(int((y[i] - y0) * inv_cs), 0), ncy - 1)
+        c = 0
+        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = ry * ncx
+            for j in range(cell_start[row + max(cx - 1, 0)],
+                           cell_start[row + min(cx + 1, ncx - 1) + 1]):
+                if j != i and (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < supp2:
+                    c += 1
+        counts[i] = c

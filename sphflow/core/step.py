@@ -12,7 +12,7 @@ import numpy as np
 
 from . import cells, integrate, rates
 from .eos import tait_b
-from .fields import AX, AY, DRHO, FLUID, KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, Y
+from .fields import KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, Y
 from .kernels import SUPPORT
 
 PHASES = ("neighbours", "rates", "integration")
@@ -172,9 +172,3 @@ class Stepper:
 
     def totals(self, y_ref=0.0):
         return integrate.fluid_totals(self.f, self.ik, self.params.gy, y_ref)
-
-    def fluid_mask(self):
-        return self.ik[KIND] == FLUID
-
-
-__all__ = ["Params", "Stepper", "PHASES", "AX", "AY", "DRHO"]

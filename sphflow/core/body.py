@@ -1,0 +1,106 @@
+"""Rigid bodies made of boundary particles: placement from the body's motion and the fluid
+force on them.
+
+A body particle carries the Adami pressure of a wall (``rates.wall_pressure``, with the body's
+own acceleration at that particle), so the fluid sees it as a moving wall. The force of the fluid
+on body particle b is the reaction of the same pair terms the fluid feels from b:
+  F_b = -m_b sum_f m_f (p_b/rho_b^2 + p_f/rho_f^2 + Pi_bf) grad_b W_bf,
+so action equals reaction pair by pair. Scenes without a body never call anything here.
+"""
+
+import math
+
+import numba as nb
+
+from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, U, V, X, Y
+from .kernels import SUPPORT, kernel_f
+
+
+@nb.njit(parallel=True, cache=True)
+def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alpha):
+    """Position, velocity and acceleration of every body particle from the rigid motion of the
+    reference point (xc, yc) and rotation theta; (lx, ly) are body-frame offsets indexed by
+    ``pid - first``."""
+    kind = ik[KIND]
+    pid = ik[PID]
+    c = math.cos(theta)
+    s = math.sin(theta)
+    w2 = omega * omega
+    for i in nb.prange(f.shape[1]):
+        if kind[i] != BODY:
+            continue
+        k = pid[i] - first
+        rx = c * lx[k] - s * ly[k]
+        ry = s * lx[k] + c * ly[k]
+        f[X, i] = xc + rx
+        f[Y, i] = yc + ry
+        f[U, i] = ub - omega * ry
+        f[V, i] = vb + omega * rx
+        f[AX, i] = axb - alpha * ry - w2 * rx
+        f[AY, i] = ayb + alpha * rx - w2 * ry
+
+
+@nb.njit(parallel=True, cache=True)
+def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, kernel, out):
+    """Fluid force on every body particle into out[0] (x) and out[1] (y); zero elsewhere."""
+    kernel = nb.literally(kernel)
+    x = f[X]
+    y = f[Y]
+    u = f[U]
+    v = f[V]
+    rho = f[RHO]
+    m = f[M]
+    kind = ik[KIND]
+    pr = w[PR]
+    inv_h = 1.0 / h
+    supp2 = (SUPPORT * h) ** 2
+    eta2 = 0.01 * h * h
+    visc = alpha * c0 * h
+    for i in nb.prange(x.size):
+        out[0, i] = 0.0
+        out[1, i] = 0.0
+        if kind[i] != BODY:
+            continue
+        xi = x[i]
+        yi = y[i]
+        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
+        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        fx = 0.0
+        fy = 0.0
+        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+            row = ry * ncx
+            for j in range(cell_start[row + max(cx - 1, 0)],
+                           cell_start[row + min(cx + 1, ncx - 1) + 1]):
+                if kind[j] != FLUID:
+                    continue
+                dx = xi - x[j]
+                dy = yi - y[j]
+                r2 = dx * dx + dy * dy
+                if r2 >= supp2:
+                    continue
+                fij = kernel_f(kernel, math.sqrt(r2), inv_h)
+                vdotr = (u[i] - u[j]) * dx + (v[i] - v[j]) * dy
+                coef = pr[i] + pr[j]
+                if vdotr < 0.0:
+                    coef -= visc * vdotr / (r2 + eta2) / (0.5 * (rho[i] + rho[j]))
+                fx -= coef * m[j] * fij * dx
+                fy -= coef * m[j] * fij * dy
+        out[0, i] = m[i] * fx
+        out[1, i] = m[i] * fy
+
+
+@nb.njit(cache=True)
+def body_totals(f, ik, out, xc, yc):
+    """Total force (Fx, Fy) and moment about (xc, yc) on the body, summed in the fixed sorted
+    order (serial, so independent of the thread count)."""
+    kind = ik[KIND]
+    fx = 0.0
+    fy = 0.0
+    mz = 0.0
+    for i in range(f.shape[1]):
+        if kind[i] != BODY:
+            continue
+        fx += out[0, i]
+        fy += out[1, i]
+        mz += (f[X, i] - xc) * out[1, i] - (f[Y, i] - yc) * out[0, i]
+    return fx, fy, mz
