@@ -87,7 +87,37 @@ class Config:
     output: OutputConf = field(default_factory=OutputConf)
 
 
-SCENE_SCHEMAS = {"hydrostatic": HydrostaticConf, "dam_break": DamBreakConf}
+@dataclass
+class WedgeConf(SceneConf):
+    name: str = "wedge"
+    deadrise: float = 20.0  # degrees
+    breadth: float = 1.2  # chine to chine, m
+    mass: float = 94.0  # kg per metre of depth
+    v0: float = 5.05  # downward speed at first contact, m/s
+    drop_height: float = 0.0  # keel above the calm surface at t = 0, m
+    tank_width: float = 2.5
+    water_depth: float = 1.1
+    dof: str = "heave"  # heave | planar
+    heel: float = 0.0  # initial heel angle, degrees (planar)
+    motion: str = "free"  # free | forced (constant speed v0)
+    reference: Optional[str] = None  # yettou2006: compare with the 25-degree experiment
+    t_end: float = 0.04
+    output_dt: float = 0.01
+
+
+SCENE_SCHEMAS = {"hydrostatic": HydrostaticConf, "dam_break": DamBreakConf,
+                 "wedge": WedgeConf, "wedge_yettou": WedgeConf, "wedge_forced": WedgeConf}
+
+# (low, high, low_open, high_open, what) of numeric scene keys; other numeric keys: positive
+_POSITIVE = (0.0, None, True, False, "a positive number")
+SCENE_RULES = {
+    "deadrise": (0.0, 90.0, True, True, "an angle in degrees strictly between 0 and 90"),
+    "drop_height": (0.0, None, False, False, "a height >= 0 in m"),
+    "v0": (0.0, 100.0, False, False, "a speed from 0 to 100 m/s"),
+    "heel": (-60.0, 60.0, False, False, "an angle in degrees from -60 to 60"),
+}
+SCENE_CHOICES = {"dof": ("heave", "planar"), "motion": ("free", "forced"),
+                 "reference": (None, "yettou2006")}
 
 
 def register():
@@ -192,9 +222,25 @@ def validate(cfg) -> RunSpec:
     scene = cfg.scene
     _choice("scene", scene.name, scene_names())
     params = {k: v for k, v in OmegaConf.to_container(scene, resolve=True).items()
-              if k not in ("name", "gravity")}
+              if k != "name"}
     for key, value in params.items():
-        _number(f"scene.{key}", value, "a positive number", 0.0, low_open=True)
+        if key == "gravity":
+            continue
+        if key in SCENE_CHOICES:
+            choices = SCENE_CHOICES[key]
+            if value not in choices:
+                raise ConfigError(f"scene.{key}", value, "one of " + ", ".join(
+                    "null" if c is None else c for c in choices))
+            continue
+        low, high, low_open, high_open, what = SCENE_RULES.get(key, _POSITIVE)
+        value = _number(f"scene.{key}", value, what, low, high, low_open=low_open)
+        if high_open and value == high:
+            raise ConfigError(f"scene.{key}", value, what)
+    if "tank_width" in params and params["breadth"] >= params["tank_width"]:
+        raise ConfigError("scene.breadth", params["breadth"],
+                          f"narrower than the tank (scene.tank_width = {params['tank_width']})")
+    if params.get("motion") == "forced" and params.get("v0", 1.0) <= 0.0:
+        raise ConfigError("scene.v0", params["v0"], "a positive speed for a forced entry")
     size, n_target = parse_size(cfg.size)
     cores = os.cpu_count() or 1
     threads = _number("threads", cfg.threads, "a whole number from 1 to 1024 (or null: all "

@@ -122,10 +122,12 @@ def build(spec: RunSpec):
     return scene, particles, params
 
 
-def compile_core(params):
+def compile_core(params, with_body=False):
     """Compile (or load from Numba's cache) every function the loop calls, on a tiny dummy
-    tank with the same types and literals; returns the seconds it took."""
-    from .core.fields import FLUID, WALL
+    tank with the same types and literals (and a one-particle body if the scene has one);
+    returns the seconds it took."""
+    from .core.body import RigidBody
+    from .core.fields import BODY, FLUID, WALL
     from .core.step import Stepper
 
     t0 = time.perf_counter()
@@ -136,13 +138,20 @@ def compile_core(params):
             xs.append((i + 0.5) * dx)
             ys.append((j + 0.5) * dx)
             ks.append(WALL if j < 0 else FLUID)
+    body = None
+    if with_body:
+        xs.append(3 * dx)
+        ys.append(5 * dx)
+        ks.append(BODY)
+        body = RigidBody(len(xs) - 1, np.zeros(1), np.zeros(1), 1.0, 1.0, 3 * dx, 5 * dx, 0.0,
+                         0.0, "planar", -params.gy)
     x = np.array(xs)
     y = np.array(ys)
     kind = np.array(ks, dtype=np.int8)
     rho = np.full(x.size, params.rho0)
     z = np.zeros(x.size)
     st = Stepper(x, y, z, z.copy(), rho, rho * dx * dx, kind,
-                 (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params)
+                 (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params, body=body)
     st.prepare()
     st.step(st.next_dt())
     st.totals()
@@ -191,10 +200,12 @@ def run(spec: RunSpec, out_dir) -> Outcome:
              "t_end = %.4g s, %d threads", spec.scene, parts.n, parts.n_fluid, dx, params.h,
              params.c0, t_end, spec.threads)
 
-    compile_s = compile_core(params)
+    has_body = hasattr(scene, "make_body")
+    compile_s = compile_core(params, with_body=has_body)
     log.info("compiled (or loaded from cache) in %.2f s", compile_s)
+    body = scene.make_body(g) if has_body else None
     stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                      parts.box, params)
+                      parts.box, params, body=body)
 
     attrs = {
         "title": f"sphflow {spec.scene} run",

@@ -11,6 +11,7 @@ so action equals reaction pair by pair. Scenes without a body never call anythin
 import math
 
 import numba as nb
+import numpy as np
 
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, U, V, X, Y
 from .kernels import SUPPORT, kernel_f
@@ -104,3 +105,74 @@ def body_totals(f, ik, out, xc, yc):
         fy += out[1, i]
         mz += (f[X, i] - xc) * out[1, i] - (f[Y, i] - yc) * out[0, i]
     return fx, fy, mz
+
+
+class RigidBody:
+    """A rigid body of boundary particles, moved by the fluid force with the fluid's symplectic
+    scheme (or driven at a prescribed constant velocity).
+
+    ``dof`` is "heave" (vertical only), "planar" (surge, heave and pitch) or "prescribed".
+    The reference point (x, y) is the centre of mass; (lx, ly) are the particles' offsets from it
+    at theta = 0, indexed by ``pid - first``. Units SI, per metre of depth.
+    """
+
+    def __init__(self, first, lx, ly, mass, inertia, x, y, u, v, dof, g, theta=0.0):
+        self.first = int(first)
+        self.lx = np.ascontiguousarray(lx, dtype=np.float64)
+        self.ly = np.ascontiguousarray(ly, dtype=np.float64)
+        self.mass = float(mass)
+        self.inertia = float(inertia)
+        self.dof = dof
+        self.g = float(g)
+        self.state = np.array([x, y, theta, u, v, 0.0])  # x, y, theta, u, v, omega
+        self.accel = np.zeros(3)  # ax, ay, alpha
+        self.force = np.zeros(3)  # fx, fy, moment about the centre of mass
+        self.start = self.state.copy()
+        self._forces = None
+
+    # positions -------------------------------------------------------------------------
+    def place(self, stepper):
+        x, y, th, u, v, om = self.state
+        ax, ay, al = self.accel
+        place_body(stepper.f, stepper.ik, self.first, self.lx, self.ly, x, y, th, u, v, om,
+                   ax, ay, al)
+
+    def bind(self, stepper):
+        """Compile the force pass for the stepper's arrays and place the particles."""
+        from .step import specialise
+
+        self.out = np.zeros((2, stepper.n))
+        self._forces = specialise(body_forces, self._force_args(stepper), (12,))
+        self.place(stepper)
+
+    def _force_args(self, stepper):
+        p = stepper.params
+        return (stepper.f, stepper.w, stepper.ik, *stepper._grid_args(), p.h, p.c0, p.alpha,
+                p.kernel, self.out)
+
+    # dynamics --------------------------------------------------------------------------
+    def evaluate(self, stepper):
+        """Fluid force and moment on the body at the current state, and its accelerations."""
+        self._forces(*self._force_args(stepper))
+        fx, fy, mz = body_totals(stepper.f, stepper.ik, self.out, self.state[0], self.state[1])
+        self.force[:] = (fx, fy, mz)
+        if self.dof == "prescribed":
+            self.accel[:] = 0.0
+        elif self.dof == "heave":
+            self.accel[:] = (0.0, fy / self.mass - self.g, 0.0)
+        else:
+            self.accel[:] = (fx / self.mass, fy / self.mass - self.g, mz / self.inertia)
+
+    def predictor(self, stepper, dt):
+        self.start[:] = self.state
+        s = self.state
+        s[0:3] += 0.5 * dt * s[3:6]
+        s[3:6] += 0.5 * dt * self.accel
+        self.place(stepper)
+
+    def corrector(self, stepper, dt):
+        s0 = self.start
+        s = self.state
+        s[3:6] = s0[3:6] + dt * self.accel
+        s[0:3] = s0[0:3] + 0.5 * dt * (s0[3:6] + s[3:6])
+        self.place(stepper)

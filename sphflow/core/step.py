@@ -58,7 +58,7 @@ class Stepper:
     original index, and ``snapshot`` returns fields in the original order.
     """
 
-    def __init__(self, x, y, u, v, rho, m, kind, box, params: Params):
+    def __init__(self, x, y, u, v, rho, m, kind, box, params: Params, body=None):
         n = x.size
         self.n = n
         self.params = params
@@ -77,12 +77,15 @@ class Stepper:
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
         self.scratch = np.zeros((4, rates.NCHUNK))
-        self.timers = dict.fromkeys(PHASES, 0.0)
+        self.timers = dict.fromkeys(PHASES + (("body",) if body is not None else ()), 0.0)
         self.use_delta = params.delta > 0.0
         self.limits = (0.0, 0.0, 0.0, 0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
         self._fluid_rates = specialise(rates.fluid_rates, self._rate_args(), (13, 14))
+        self.body = body
+        if body is not None:
+            body.bind(self)
 
     def _grid_args(self):
         g = self.grid
@@ -122,6 +125,9 @@ class Stepper:
         t2 = time.perf_counter()
         self.timers["neighbours"] += t1 - t0
         self.timers["rates"] += t2 - t1
+        if self.body is not None:
+            self.body.evaluate(self)
+            self.timers["body"] += time.perf_counter() - t2
 
     def prepare(self):
         """Rates, pressures and time-step limits at the initial state."""
@@ -143,10 +149,14 @@ class Stepper:
         self.evaluate()
         t0 = time.perf_counter()
         integrate.predictor(self.f, self.ik, dt)
+        if self.body is not None:
+            self.body.predictor(self, dt)
         t1 = time.perf_counter()
         self.evaluate()
         t2 = time.perf_counter()
         integrate.corrector(self.f, self.ik, dt)
+        if self.body is not None:
+            self.body.corrector(self, dt)
         self.limits = rates.step_limits(self.f, self.w, self.ik, self.scratch)
         t3 = time.perf_counter()
         self.timers["integration"] += (t1 - t0) + (t3 - t2)

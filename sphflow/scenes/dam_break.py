@@ -19,7 +19,8 @@ class DamBreak(TankScene):
         "front_x": ("m", "surge-front position: foremost fluid particle's edge from the left wall"),
     }
 
-    def __init__(self, column_width=0.146, t_end_nondim=2.5, output_dt_nondim=0.25):
+    def __init__(self, column_width=0.146, t_end_nondim=2.5, output_dt_nondim=0.25,
+                 gravity=True):
         self.column = float(column_width)
         self.width = 4.0 * self.column
         self.wall_height = 2.2 * self.column

@@ -16,7 +16,7 @@ class Hydrostatic(TankScene):
         "p_bottom_theory": ("Pa", "hydrostatic pressure rho0 g (H - y) at that row"),
     }
 
-    def __init__(self, width=1.0, depth=0.5, t_end=1.0, output_dt=0.1):
+    def __init__(self, width=1.0, depth=0.5, t_end=1.0, output_dt=0.1, gravity=True):
         self.width = float(width)
         self.depth = float(depth)
         self.wall_height = 1.2 * self.depth

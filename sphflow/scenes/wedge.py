@@ -1,0 +1,206 @@
+"""A rigid 2D symmetric wedge, apex down, entering calm water in a tank (the seed paper's
+section 3.2): free fall (``motion=free``, vertical only or planar) or driven down at constant
+speed (``motion=forced``).
+
+Defaults are the Yettou, Desrochers & Champoux (2006) drop test (breadth 1.2 m, 94 kg per metre,
+5.05 m/s at first contact, water 2.5 m wide and 1.1 m deep) at the seed paper's deadrise of
+20 degrees; Shah's (2010) 20-degree measurements are not public. ``wedge_yettou`` is the same
+scene at 25 degrees with the experiment in ``shared/reference/wedge_yettou2006_25deg_velocity.csv``.
+y is measured from the tank bottom; the calm surface is at the water depth.
+"""
+
+import math
+
+import numpy as np
+
+from .. import theory
+from ..core.body import RigidBody
+from ..core.fields import BODY
+from ..reference import load_reference
+from .base import Particles, spacing_for_count
+from .tank import TankScene, free_fall_speed, water
+
+YETTOU = "wedge_yettou2006_25deg_velocity"
+
+
+class Wedge(TankScene):
+    name = "wedge"
+
+    def __init__(self, deadrise=20.0, breadth=1.2, mass=94.0, v0=5.05, drop_height=0.0,
+                 tank_width=2.5, water_depth=1.1, dof="heave", heel=0.0, motion="free",
+                 reference=None, t_end=0.04, output_dt=0.01, gravity=True):
+        self.deadrise = float(deadrise)
+        self.beta = math.radians(self.deadrise)
+        self.breadth = float(breadth)
+        self.mass = float(mass)
+        self.v0 = float(v0)
+        self.drop_height = float(drop_height)
+        self.width = float(tank_width)
+        self.depth = float(water_depth)
+        self.dof = dof
+        self.heel = math.radians(float(heel))
+        self.motion = motion
+        self.reference = reference
+        self.gravity = bool(gravity)
+        self.default_t_end = float(t_end)
+        self.default_output_dt = float(output_dt)
+        self.height = 0.5 * self.breadth * math.tan(self.beta)  # chine above keel
+        self.wall_height = self.depth + max(0.15 * self.depth, self.drop_height + self.height)
+        g = self.g if self.gravity else 0.0
+        if self.motion == "forced" or g == 0.0:
+            self.v_release = self.v0
+            self.t_contact = self.drop_height / self.v0 if self.v0 > 0 else 0.0
+        else:
+            self.v_release = math.sqrt(max(self.v0 ** 2 - 2.0 * g * self.drop_height, 0.0))
+            self.t_contact = (math.sqrt(self.v_release ** 2 + 2 * g * self.drop_height)
+                              - self.v_release) / g
+        self.series_meta = {
+            "body_z": ("m", "keel elevation above the calm water surface"),
+            "body_w": ("m s-1", "vertical velocity of the wedge (positive up)"),
+            "body_az": ("m s-2", "vertical acceleration of the wedge"),
+            "body_fz": ("N m-1", "vertical hydrodynamic force on the wedge per metre of depth"),
+        }
+        if self.dof == "planar":
+            self.series_meta.update({
+                "body_x": ("m", "horizontal position of the wedge's centre of mass"),
+                "body_u": ("m s-1", "horizontal velocity of the wedge"),
+                "body_theta": ("rad", "heel angle of the wedge (counter-clockwise)"),
+                "body_omega": ("rad s-1", "angular velocity of the wedge"),
+                "body_fx": ("N m-1", "horizontal hydrodynamic force per metre of depth"),
+                "body_my": ("N", "hydrodynamic moment about the centre of mass per metre"),
+            })
+
+    # -- layout --------------------------------------------------------------------------
+    def water_blocks(self, dx):
+        return [water(0, 0, self.cells(self.width, dx), self.cells(self.depth, dx))]
+
+    def keel(self, dx):
+        return 0.5 * self.cells(self.width, dx) * dx, self.surface(dx) + self.drop_height
+
+    def body_offsets(self, dx, layers):
+        """Wedge particles relative to the keel at zero heel: ``layers`` rows parallel to each
+        side, spaced about dx along and across, each side keeping its own half."""
+        n_along = max(1, int(round(0.5 * self.breadth / math.cos(self.beta) / dx)))
+        ds = 0.5 * self.breadth / math.cos(self.beta) / n_along
+        j = (np.arange(n_along) + 0.5) * ds
+        k = (np.arange(layers) + 0.5) * dx
+        jj, kk = np.meshgrid(j, k)
+        sb, cb = math.sin(self.beta), math.cos(self.beta)
+        x = (-jj * cb + kk * sb).ravel()  # left side: along (-cos b, sin b), inward (sin b, cos b)
+        y = (jj * sb + kk * cb).ravel()
+        keep = x < -0.25 * dx
+        x, y = x[keep], y[keep]
+        return np.concatenate([x, -x[::-1]]), np.concatenate([y, y[::-1]]), ds
+
+    def count(self, dx, layers):
+        return super().count(dx, layers) + self.body_offsets(dx, layers)[0].size
+
+    def spacing(self, target, layers):
+        dx1 = min(self.width, self.wall_height) / 40.0
+        area = self.count(dx1, layers) * dx1 * dx1
+        return spacing_for_count(lambda d: self.count(d, layers), target, area)
+
+    def box(self, dx, layers):
+        x0, y0, x1, y1 = super().box(dx, layers)
+        top = self.keel(dx)[1] + self.height + layers * dx
+        return (x0, y0, x1, max(y1, top + 0.25 * (top - y0)))
+
+    def centroid_offset(self):
+        """Centre of mass of the solid triangle above the keel (2/3 of the height)."""
+        return 2.0 / 3.0 * self.height
+
+    def inertia(self):
+        """Moment of inertia about the centre of mass of a uniform triangle of the wedge's
+        mass: M (a^2 + b^2 + c^2) / 36 with its three sides."""
+        side = 0.5 * self.breadth / math.cos(self.beta)
+        return self.mass * (2 * side ** 2 + self.breadth ** 2) / 36.0
+
+    def particles(self, dx, layers, rho0, b, gravity):
+        tank = super().particles(dx, layers, rho0, b, gravity)
+        lx, ly, ds = self.body_offsets(dx, layers)
+        xk, yk = self.keel(dx)
+        yc = self.centroid_offset()
+        c, s = math.cos(self.heel), math.sin(self.heel)
+        bx = xk + c * lx - s * (ly - yc)
+        by = yk + yc + s * lx + c * (ly - yc)
+        n_body = lx.size
+        rho = np.full(n_body, rho0)
+        zeros = np.zeros(n_body)
+        parts = Particles(
+            np.concatenate([tank.x, bx]), np.concatenate([tank.y, by]),
+            np.concatenate([tank.u, zeros]), np.concatenate([tank.v, zeros - self.v_release]),
+            np.concatenate([tank.rho, rho]), np.concatenate([tank.m, rho * dx * ds]),
+            np.concatenate([tank.kind, np.full(n_body, BODY, dtype=np.int8)]),
+            self.box(dx, layers), dx,
+            {**tank.info, "water_depth": self.surface(dx), "wedge_particles": n_body,
+             "deadrise": self.deadrise, "breadth": self.breadth, "body_mass": self.mass,
+             "v0": self.v0, "t_contact": self.t_contact})
+        self._layout = (tank.n, lx, ly - yc, xk, yk + yc)
+        return parts
+
+    def v_ref(self):
+        """Reference speed for c0: the impact speed (or the free-fall speed over the depth)."""
+        return max(self.v0, free_fall_speed(self.depth, self.g))
+
+    def make_body(self, g):
+        """The rigid body for the particles of the last ``particles`` call."""
+        first, lx, ly, xc, yc = self._layout
+        dof = "prescribed" if self.motion == "forced" else self.dof
+        return RigidBody(first, lx, ly, self.mass, self.inertia(), xc, yc, 0.0,
+                         -self.v_release, dof, g, theta=self.heel)
+
+    # -- observables ---------------------------------------------------------------------
+    def observe(self, stepper, totals, dx, rho0, g):
+        body = stepper.body
+        x, y, th, u, v, om = body.state
+        keel = y - self.centroid_offset() * math.cos(th)
+        out = {"body_z": keel - self.surface(dx), "body_w": v, "body_az": body.accel[1],
+               "body_fz": body.force[1]}
+        if self.dof == "planar":
+            out.update({"body_x": x, "body_u": u, "body_theta": th, "body_omega": om,
+                        "body_fx": body.force[0], "body_my": body.force[2]})
+        return out
+
+    def theory_band(self, t, g):
+        """Downward speed of von Karman and Wagner at times t after first contact (NaN past
+        chine wetting)."""
+        vk, _ = theory.free_fall(t, self.deadrise, self.mass, self.v0, theory.VON_KARMAN,
+                                 g=g, breadth=self.breadth)
+        wg, _ = theory.free_fall(t, self.deadrise, self.mass, self.v0, theory.WAGNER, g=g,
+                                 breadth=self.breadth)
+        return vk, wg
+
+    def score(self, series, snap, kind, dx, rho0, g):
+        t = np.asarray(series["t"]) - self.t_contact
+        down = -np.asarray(series["body_w"])
+        fz = np.asarray(series["body_fz"])
+        after = t >= 0.0
+        out = {}
+        if not after.any() or self.v0 <= 0:
+            return out
+        ta, va, fa = t[after], down[after], fz[after]
+        if self.motion == "forced":
+            early = ta <= 0.5 * theory.chine_wetting_depth(self.breadth, self.deadrise,
+                                                            theory.WAGNER) / self.v0
+            fk = theory.forced_force(ta, self.deadrise, self.v0, theory.VON_KARMAN, rho0)
+            fw = theory.forced_force(ta, self.deadrise, self.v0, theory.WAGNER, rho0)
+            if early.sum() > 2:
+                scale = fw[early].max()
+                d = theory.band_distance(fa[early], fk[early], fw[early]) / scale
+                out["error_force_theory"] = float(np.sqrt(np.mean(d * d)))
+            return out
+        vk, wg = self.theory_band(ta, g)
+        valid = np.isfinite(vk) & np.isfinite(wg)
+        if valid.any():
+            d = theory.band_distance(va[valid], vk[valid], wg[valid]) / self.v0
+            out["error_velocity_theory"] = float(np.sqrt(np.mean(d * d)))
+            out["theory_valid_until_s"] = float(ta[valid].max())
+        if self.reference == "yettou2006":
+            ref = load_reference(YETTOU)
+            tr = ref["t_ms"] * 1e-3
+            sel = tr <= ta.max()
+            if sel.any():
+                rel = (np.interp(tr[sel], ta, va) - ref["v_down_m_per_s"][sel]) / self.v0
+                out["error_velocity_rms"] = float(np.sqrt(np.mean(rel * rel)))
+                out["error_velocity_max"] = float(np.max(np.abs(rel)))
+        return out
