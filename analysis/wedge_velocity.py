@@ -26,9 +26,10 @@ def main(dirs):
         with xr.open_dataset(Path(d) / "series.nc") as s:
             a = s.attrs
             t = s.t.values - a["t_contact"]
-            ax.plot(1e3 * t, -s.body_w.values, label=f"sphflow {a['n_particles']} particles, "
-                    f"{a['deadrise']:g} deg")
-            axf.plot(1e3 * t, s.body_fz.values / 1e3, label=f"sphflow {a['n_particles']}")
+            label = (f"sphflow {a['n_particles']} particles, {a['deadrise']:g} deg"
+                     + ("" if a["gravity"] else ", no gravity"))
+            ax.plot(1e3 * t, -s.body_w.values, label=label)
+            axf.plot(1e3 * t, s.body_fz.values / 1e3, label=label)
             first = first or a
             print(f"{str(d):36s} {a['n_particles']:9d} {a['deadrise']:8g} {a['wall_time_s']:7.1f} "
                   f"{a.get('error_velocity_theory', np.nan):10.4f} "
@@ -38,7 +39,8 @@ def main(dirs):
     for k, name, style in ((theory.VON_KARMAN, "von Karman", "--"), (theory.WAGNER, "Wagner", ":")):
         v, _ = theory.free_fall(tt, first["deadrise"], first["body_mass"], first["v0"], k,
                                 g=first["gravity"], breadth=first["breadth"])
-        ax.plot(1e3 * tt, v, "k" + style, label=f"momentum theory, {name}")
+        ax.plot(1e3 * tt, v, "k" + style, label=f"momentum theory, {name}"
+                + ("" if first["gravity"] else " (g = 0)"))
         fz = first["body_mass"] * (np.gradient(-v, tt) + first["gravity"])
         axf.plot(1e3 * tt, fz / 1e3, "k" + style, label=f"theory, {name}")
     if abs(first["deadrise"] - 25.0) < 1e-9:

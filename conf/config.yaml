@@ -1,7 +1,7 @@
 # sphflow: the defaults of every run. Every key is documented in the README.
 defaults:
   - sphflow_schema
-  - scene: dam_break
+  - scene: wedge
   - solver: wcsph
   - _self_
 

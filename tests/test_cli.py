@@ -75,3 +75,13 @@ def test_help_lists_groups_and_keys(tmp_path):
     assert res.returncode == 0
     for word in ("scene", "dam_break", "hydrostatic", "solver", "threads", "size", "t_end"):
         assert word in res.stdout
+
+
+def test_deadrise_sweep_runs_every_job_with_its_theory_error(tmp_path):
+    res = sphflow("-m", "scene.deadrise=10,45", "size=tiny", "t_end=0.004",
+                  "hydra.sweep.dir=sweep", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    for job, deadrise in (("0", 10.0), ("1", 45.0)):
+        with xr.open_dataset(tmp_path / "sweep" / job / "series.nc") as s:
+            assert s.attrs["deadrise"] == deadrise
+            assert "error_velocity_theory" in s.attrs

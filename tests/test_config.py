@@ -6,7 +6,7 @@ from sphflow.config import (SIZE_PRESETS, ConfigError, compose_config, parse_siz
 
 def test_defaults_compose_and_validate():
     spec = run_spec()
-    assert spec.scene == "dam_break"
+    assert spec.scene == "wedge"
     assert spec.size == "small" and spec.n_target == SIZE_PRESETS["small"]
     assert spec.kernel == "wendland" and spec.h_dx == 1.3 and spec.cfl == 0.25
     assert spec.threads >= 1
@@ -27,7 +27,8 @@ def test_bad_sizes_are_refused(value):
 
 
 def test_scene_names_come_from_conf():
-    assert {"dam_break", "hydrostatic"} <= set(scene_names())
+    assert {"dam_break", "hydrostatic", "wedge", "wedge_yettou", "wedge_forced"} <= set(
+        scene_names())
 
 
 @pytest.mark.parametrize("override, key", [
@@ -42,11 +43,19 @@ def test_scene_names_come_from_conf():
     ("solver.c0=-3", "solver.c0"),
     ("output.progress=loud", "output.progress"),
     ("output.series_stride=0", "output.series_stride"),
-    ("scene.column_width=-1", "scene.column_width"),
+    ("scene=dam_break scene.column_width=-1", "scene.column_width"),
+    ("scene.deadrise=0", "scene.deadrise"),
+    ("scene.deadrise=90", "scene.deadrise"),
+    ("scene.deadrise=-10", "scene.deadrise"),
+    ("scene.mass=-94", "scene.mass"),
+    ("scene.breadth=3.0", "scene.breadth"),
+    ("scene.dof=roll", "scene.dof"),
+    ("scene.motion=fly", "scene.motion"),
+    ("scene=wedge_forced scene.v0=0", "scene.v0"),
 ])
 def test_bad_values_name_their_key(override, key):
     with pytest.raises(ConfigError) as err:
-        validate(compose_config([override]))
+        validate(compose_config(override.split()))
     assert err.value.key == key
     assert "\n" not in str(err.value)
     assert key in str(err.value) and "must be" in str(err.value)

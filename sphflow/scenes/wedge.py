@@ -139,8 +139,11 @@ class Wedge(TankScene):
         return parts
 
     def v_ref(self):
-        """Reference speed for c0: the impact speed (or the free-fall speed over the depth)."""
-        return max(self.v0, free_fall_speed(self.depth, self.g))
+        """Reference speed for c0: twice the impact speed, because the flow near the spray
+        roots runs several times faster than the wedge (with the default c0_factor of 10,
+        c0 = 20 v0; c0 = 10 v0 gave 4.2% RMS against Yettou et al. at 51,800 particles and
+        c0 = 20 v0 3.3%), or the free-fall speed over the water depth if larger."""
+        return max(2.0 * self.v0, free_fall_speed(self.depth, self.g))
 
     def make_body(self, g):
         """The rigid body for the particles of the last ``particles`` call."""

@@ -1,0 +1,75 @@
+import math
+
+import numpy as np
+import pytest
+
+from sphflow.core.body import RigidBody
+from sphflow.core.fields import AX, AY, BODY, M, U, V, X, Y
+from sphflow.core.step import Params, Stepper
+
+
+def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0):
+    """A jittered fluid block with a small square body just above it."""
+    rng = np.random.default_rng(2)
+    dx = 0.01
+    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
+    x = (ix.ravel() + 0.5) * dx + rng.uniform(-0.15, 0.15, ix.size) * dx
+    y = (iy.ravel() + 0.5) * dx + rng.uniform(-0.15, 0.15, ix.size) * dx
+    bx, by = np.meshgrid((np.arange(4) + 4.5) * dx, (np.arange(3) + n_side + 0.6) * dx)
+    lx, ly = bx.ravel() - bx.mean(), by.ravel() - by.mean()
+    first = x.size
+    x = np.concatenate([x, bx.ravel()])
+    y = np.concatenate([y, by.ravel()])
+    kind = np.concatenate([np.zeros(first, np.int8), np.full(lx.size, BODY, np.int8)])
+    n = x.size
+    rho = 1000.0 * (1 + rng.uniform(0, 0.01, n))
+    u, v = rng.normal(0, 0.2, n), rng.normal(0, 0.2, n)
+    body = RigidBody(first, lx, ly, 2.0, 1e-3, bx.mean(), by.mean(), 0.0, v_body, dof, -gy)
+    params = Params(h=1.3 * dx, c0=20.0, gy=gy)
+    st = Stepper(x, y, u, v, rho, rho * dx * dx, kind, (-0.05, -0.05, 0.2, 0.25), params,
+                 body=body)
+    return st, body
+
+
+def test_force_on_the_body_is_the_reaction_of_the_force_on_the_fluid():
+    st, body = _scene()
+    st.prepare()
+    fluid = st.ik[0] == 0
+    m = st.f[M][fluid]
+    on_fluid = np.array([np.sum(m * st.f[AX][fluid]), np.sum(m * st.f[AY][fluid])])
+    assert np.abs(body.force[:2]).max() > 0  # the body is in contact
+    np.testing.assert_allclose(body.force[:2], -on_fluid, rtol=1e-10,
+                               atol=1e-12 * np.abs(on_fluid).max())
+
+
+def test_placement_is_a_rigid_motion():
+    st, body = _scene(dof="planar")
+    body.state[:] = (0.07, 0.15, 0.3, 0.5, -1.0, 2.0)
+    body.accel[:] = (0.1, -9.0, 4.0)
+    body.place(st)
+    sel = st.ik[0] == BODY
+    rx, ry = st.f[X][sel] - 0.07, st.f[Y][sel] - 0.15
+    r = np.hypot(rx, ry)
+    lx, ly = body.lx[st.ik[1][sel] - body.first], body.ly[st.ik[1][sel] - body.first]
+    np.testing.assert_allclose(r, np.hypot(lx, ly), rtol=1e-12)
+    np.testing.assert_allclose(st.f[U][sel], 0.5 - 2.0 * ry, rtol=1e-12)
+    np.testing.assert_allclose(st.f[V][sel], -1.0 + 2.0 * rx, rtol=1e-12)
+    np.testing.assert_allclose(st.f[AY][sel], -9.0 + 4.0 * rx - 4.0 * ry, rtol=1e-12)
+    np.testing.assert_allclose(st.f[AX][sel], 0.1 - 4.0 * ry - 4.0 * rx, rtol=1e-12)
+
+
+def test_prescribed_body_keeps_its_speed_and_free_body_feels_gravity():
+    st, body = _scene(dof="prescribed", v_body=-0.5)
+    st.prepare()
+    for _ in range(5):
+        st.step(1e-5)
+    assert body.state[4] == -0.5
+    st, body = _scene(dof="heave", v_body=0.0, gy=-9.81, n_side=3)
+    body.state[1] += 0.5  # far above the water: free flight
+    body.place(st)
+    st.prepare()
+    for _ in range(10):
+        st.step(1e-3)
+    assert body.state[4] == pytest.approx(-9.81 * 0.01, rel=1e-12)
+    assert body.state[0] == pytest.approx(body.start[0])  # heave: no surge
+    assert math.isclose(body.state[2], 0.0)

@@ -1,0 +1,101 @@
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from sphflow.core.eos import tait_b
+from sphflow.core.fields import BODY, FLUID
+from sphflow.run import run
+from sphflow.scenes import make_scene
+
+
+def _inside_wedge(x, y, xc, keel, deadrise, breadth, margin=0.0):
+    """Points strictly inside the triangle (less a margin) of a wedge with keel at (xc, keel)."""
+    tb = math.tan(math.radians(deadrise))
+    top = keel + 0.5 * breadth * tb
+    return (y > keel + np.abs(x - xc) * tb + margin) & (y < top - margin)
+
+
+def test_wedge_particles_line_the_inside_of_the_triangle():
+    scene = make_scene("wedge")
+    dx = scene.spacing(10_000, 3)
+    parts = scene.particles(dx, 3, 1000.0, tait_b(1000.0, 50.0), True)
+    body = parts.kind == BODY
+    xk, yk = scene.keel(dx)
+    tb = math.tan(scene.beta)
+    x, y = parts.x[body], parts.y[body]
+    depth_in = (y - yk - np.abs(x - xk) * tb) * math.cos(scene.beta)  # distance from the surface
+    assert depth_in.min() > 0.4 * dx and depth_in.max() < 3.0 * dx
+    np.testing.assert_allclose(np.sort(x - xk), np.sort(xk - x), atol=1e-12)  # symmetric
+    assert abs(parts.n - 10_000) <= 200
+    fluid = parts.kind == FLUID
+    assert parts.y[fluid].max() < yk  # keel on the calm surface, water below it
+
+
+@pytest.fixture(scope="module")
+def free_fall(tmp_path_factory):
+    from sphflow.config import run_spec
+
+    out = tmp_path_factory.mktemp("wedge")
+    spec = run_spec(["scene=wedge", "size=small", "output.progress=off", "t_end=0.03"])
+    assert run(spec, out).status == "completed"
+    return out
+
+
+def test_free_fall_velocity_inside_the_momentum_theory_band(free_fall):
+    with xr.open_dataset(free_fall / "series.nc") as s:
+        assert s.attrs["error_velocity_theory"] < 0.03  # fraction of v0, until chine wetting
+        assert s.body_w.values[0] == pytest.approx(-5.05)
+        assert np.all(np.diff(s.body_z.values) < 0)  # it keeps going down
+
+
+def test_no_fluid_particle_inside_the_wedge_in_any_snapshot(free_fall):
+    with xr.open_dataset(free_fall / "particles.nc") as p, \
+            xr.open_dataset(free_fall / "series.nc") as s:
+        a = p.attrs
+        fluid = p.kind.values == FLUID
+        xc = 0.5 * a["tank_width"]
+        assert p.sizes["time"] >= 4
+        for k, t in enumerate(p.time.values):
+            keel = np.interp(t, s.t.values, s.body_z.values) + a["water_depth"]
+            inside = _inside_wedge(p.x.values[k][fluid], p.y.values[k][fluid], xc, keel,
+                                   a["deadrise"], a["breadth"])
+            assert not inside.any(), f"fluid inside the wedge at t = {t}"
+
+
+def test_body_momentum_change_equals_the_impulse_of_force_and_weight(free_fall):
+    with xr.open_dataset(free_fall / "series.nc") as s:
+        mass = s.attrs["body_mass"]
+        g = s.attrs["gravity"]
+        impulse = np.sum(s.dt.values * (s.body_fz.values - mass * g))
+        change = mass * (s.body_w.values[-1] - s.body_w.values[0])
+        assert impulse == pytest.approx(change, rel=1e-9)
+        assert abs(change) > 0.1 * mass * 5.05  # a real slowdown, not a trivial balance
+
+
+def test_forced_entry_force_inside_the_band_early(tmp_path):
+    from sphflow.config import run_spec
+
+    spec = run_spec(["scene=wedge_forced", "size=tiny", "output.progress=off", "t_end=0.02"])
+    assert run(spec, tmp_path).status == "completed"
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        np.testing.assert_allclose(s.body_w.values, -5.05)
+        assert s.attrs["error_force_theory"] < 0.15
+
+
+def test_wedge_results_are_bitwise_identical_for_one_and_two_threads(tmp_path):
+    from sphflow.config import run_spec
+
+    data = []
+    for threads in (1, 2):
+        out = tmp_path / str(threads)
+        out.mkdir()
+        spec = run_spec(["scene=wedge", "size=tiny", "t_end=0.005", f"threads={threads}",
+                         "output.progress=off", "scene.dof=planar", "scene.heel=5"])
+        assert run(spec, out).status == "completed"
+        with xr.open_dataset(out / "particles.nc") as p, xr.open_dataset(out / "series.nc") as s:
+            data.append((p.x.values.copy(), p.p.values.copy(), s.body_fz.values.copy(),
+                         s.body_theta.values.copy()))
+    for a, b in zip(*data):
+        np.testing.assert_array_equal(a, b)
