@@ -17,6 +17,7 @@ SIZE_PRESETS = {"tiny": 2_000, "small": 10_000, "medium": 51_800, "large": 200_0
 MIN_SIZE = 200
 MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
+PARALLEL_NAMES = ("gather", "strips")
 PROGRESS_MODES = ("auto", "bar", "log", "off")
 
 
@@ -52,6 +53,8 @@ class SolverConf:
     alpha: float = 0.1  # Monaghan artificial viscosity
     delta: float = 0.1  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
     rho0: float = 1000.0
+    parallel: str = "gather"  # gather (each particle sums its neighbours) | strips (the paper's)
+    strip_factor: float = 1.5  # strips of height H > 2 s h
 
 
 @dataclass
@@ -176,6 +179,8 @@ class RunSpec:
     alpha: float
     delta: float
     rho0: float
+    parallel: str
+    strip_factor: float
     config_yaml: str
 
 
@@ -264,10 +269,14 @@ def validate(cfg) -> RunSpec:
     alpha = _number("solver.alpha", s.alpha, "a number from 0 to 10", 0.0, 10.0)
     delta = _number("solver.delta", s.delta, "a number from 0 to 1 (0: off)", 0.0, 1.0)
     rho0 = _number("solver.rho0", s.rho0, "a positive density in kg/m^3", 0.0, low_open=True)
+    parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
+    strip_factor = _number("solver.strip_factor", s.strip_factor, "a number from 1 to 8", 1.0,
+                           8.0)
     return RunSpec(
         scene=scene.name, scene_params=params, gravity=bool(scene.gravity), size=size,
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
-        c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0,
+        c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
+        strip_factor=strip_factor,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
     )

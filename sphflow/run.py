@@ -117,7 +117,7 @@ def build(spec: RunSpec):
     c0 = spec.c0 if spec.c0 is not None else spec.c0_factor * scene.v_ref()
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0, gy=-g,
-                    cfl=spec.cfl)
+                    cfl=spec.cfl, parallel=spec.parallel, strip_factor=spec.strip_factor)
     particles = scene.particles(dx, layers, spec.rho0, params.b, spec.gravity)
     return scene, particles, params
 
@@ -229,6 +229,8 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         "alpha": params.alpha,
         "delta": params.delta,
         "cfl": params.cfl,
+        "parallel": params.parallel,
+        "strip_factor": params.strip_factor,
         "t_end": t_end,
         "output_dt": out_dt,
         "status": "running",

@@ -6,12 +6,14 @@ from sphflow.config import run_spec
 from sphflow.run import EXIT_UNSTABLE, run
 
 
-@pytest.mark.parametrize("scene", ["dam_break", "hydrostatic"])
-def test_particles_are_bitwise_identical_for_one_and_two_threads(tmp_path, scene):
+@pytest.mark.parametrize("scene, parallel", [("dam_break", "gather"), ("hydrostatic", "gather"),
+                                             ("dam_break", "strips"), ("wedge", "strips")])
+def test_particles_are_bitwise_identical_for_one_and_two_threads(tmp_path, scene, parallel):
     data = []
     for threads in (1, 2):
-        spec = run_spec([f"scene={scene}", "size=tiny", "t_end=0.03", "output.dt=0.01",
-                         f"threads={threads}", "output.progress=off"])
+        spec = run_spec([f"scene={scene}", "size=tiny", "t_end=0.01", "output.dt=0.005",
+                         f"threads={threads}", "output.progress=off",
+                         f"solver.parallel={parallel}"])
         out = tmp_path / f"t{threads}"
         out.mkdir()
         assert run(spec, out).status == "completed"

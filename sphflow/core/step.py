@@ -10,7 +10,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import cells, integrate, rates
+from . import cells, integrate, rates, strips
 from .eos import tait_b
 from .fields import KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, Y
 from .kernels import SUPPORT
@@ -45,6 +45,8 @@ class Params:
     gx: float = 0.0
     gy: float = -9.81
     cfl: float = 0.25
+    parallel: str = "gather"  # gather | strips
+    strip_factor: float = 1.5
 
     @property
     def b(self):
@@ -82,7 +84,13 @@ class Stepper:
         self.limits = (0.0, 0.0, 0.0, 0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
-        self._fluid_rates = specialise(rates.fluid_rates, self._rate_args(), (13, 14))
+        if params.parallel == "strips":
+            self._rows = strips.strip_rows(params.strip_factor)
+            self._fluid_rates = specialise(strips.fluid_rates_strips,
+                                           self._rate_args() + (self._rows,), (13, 14))
+        else:
+            self._rows = None
+            self._fluid_rates = specialise(rates.fluid_rates, self._rate_args(), (13, 14))
         self.body = body
         if body is not None:
             body.bind(self)
@@ -114,7 +122,10 @@ class Stepper:
         p = self.params
         rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b)
         self._wall_pressure(*self._wall_args())
-        self._fluid_rates(*self._rate_args())
+        if self._rows is None:
+            self._fluid_rates(*self._rate_args())
+        else:
+            self._fluid_rates(*self._rate_args(), self._rows)
 
     def evaluate(self):
         """Neighbour sort and all rates at the current state (one force evaluation)."""

@@ -1,0 +1,157 @@
+"""The seed paper's strip decomposition: every pair computed once and applied to both particles.
+
+The cell grid (cells of the support 2h) is cut into horizontal strips of ``rows`` cell rows,
+height H = 2h rows > 2 s h for the strip factor s (rows = floor(s) + 1). A particle in cell
+(cx, cy) takes its pairs from the half stencil: the later particles of its own cell, the cell to
+its right and the three cells of the row above. So a strip writes only to its own rows and to
+the first row of the strip above it. Strips of even index run in parallel first, then the odd
+ones: two strips running at once are two strips apart and never write the same particle, and
+every particle receives its contributions in a fixed order (its lower neighbour strip first,
+then its own), so results do not depend on the number of threads. Each strip is done by one
+thread in grid order (rows bottom-up, cells left to right, particles in sorted order).
+
+Same equations as ``rates.fluid_rates``; only fluid particles receive rates (walls and bodies
+contribute to them). The strip layout depends only on the grid, never on the thread count.
+"""
+
+import math
+
+import numba as nb
+
+from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, U, V, VMAX_MU, X, Y
+from .kernels import SUPPORT, kernel_f
+
+
+def strip_rows(strip_factor):
+    """Cell rows per strip for the strip factor s: the least whole number above s."""
+    return int(math.floor(strip_factor)) + 1
+
+
+@nb.njit(inline="always", cache=True)
+def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2, visc, diff,
+          hydro, h, kernel, use_delta):
+    x = f[X]
+    y = f[Y]
+    kj = kind[j]
+    if ki != FLUID and kj != FLUID:
+        return
+    dx = xi - x[j]
+    dy = yi - y[j]
+    r2 = dx * dx + dy * dy
+    if r2 >= supp2:
+        return
+    fij = kernel_f(kernel, math.sqrt(r2), inv_h)
+    du = ui - f[U, j]
+    dv = vi - f[V, j]
+    vdotr = du * dx + dv * dy
+    rhoj = f[RHO, j]
+    coef = pri + w[PR, j]
+    mu = 0.0
+    if vdotr < 0.0:
+        q = vdotr / (r2 + eta2)
+        coef -= visc * q / (0.5 * (rhoi + rhoj))
+        mu = -h * q
+    mi = f[M, i]
+    mj = f[M, j]
+    gx = coef * fij * dx
+    gy = coef * fij * dy
+    dr = fij * vdotr
+    both = ki == FLUID and kj == FLUID
+    if ki == FLUID:
+        f[AX, i] -= mj * gx
+        f[AY, i] -= mj * gy
+        f[DRHO, i] += mj * dr
+        if mu > w[VMAX_MU, i]:
+            w[VMAX_MU, i] = mu
+    if kj == FLUID:
+        f[AX, j] += mi * gx
+        f[AY, j] += mi * gy
+        f[DRHO, j] += mi * dr
+        if mu > w[VMAX_MU, j]:
+            w[VMAX_MU, j] = mu
+    if use_delta:
+        if both:
+            g = diff * fij * r2 / (r2 + eta2)
+            drho = rhoj - rhoi - hydro * dy
+            f[DRHO, i] -= g * drho * mj / rhoj
+            f[DRHO, j] -= g * (-drho) * mi / rhoi
+
+
+@nb.njit(inline="always", cache=True)
+def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, supp2, eta2, visc, diff, hydro, h,
+           kernel, use_delta):
+    kind = ik[KIND]
+    for cy in range(s * rows, min((s + 1) * rows, ncy)):
+        row = cy * ncx
+        up = row + ncx
+        for cx in range(ncx):
+            c = row + cx
+            right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            for i in range(cell_start[c], cell_start[c + 1]):
+                ki = kind[i]
+                xi = f[X, i]
+                yi = f[Y, i]
+                ui = f[U, i]
+                vi = f[V, i]
+                rhoi = f[RHO, i]
+                pri = w[PR, i]
+                for j in range(i + 1, right_end):
+                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2,
+                          visc, diff, hydro, h, kernel, use_delta)
+                if cy + 1 < ncy:
+                    for j in range(cell_start[up + max(cx - 1, 0)],
+                                   cell_start[up + min(cx + 1, ncx - 1) + 1]):
+                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2,
+                              eta2, visc, diff, hydro, h, kernel, use_delta)
+
+
+@nb.njit(cache=True)
+def _spread(count):
+    """A stride coprime with ``count`` near count / golden ratio: visiting strips k * stride
+    (mod count) hands each thread's block of k strips spread over the whole height, so water
+    (below) and air (above) are shared out evenly. Any order gives the same result."""
+    stride = max(1, int(count * 0.618))
+    while stride > 1:
+        a, b = count, stride
+        while b:
+            a, b = b, a % b
+        if a == 1:
+            return stride
+        stride -= 1
+    return 1
+
+
+@nb.njit(parallel=True, cache=True)
+def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
+                       kernel, use_delta, gx, gy, rho0, rows):
+    """Continuity and momentum rates of every fluid particle by symmetric pair updates over
+    strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows``)."""
+    kernel = nb.literally(kernel)
+    use_delta = nb.literally(use_delta)
+    n = f.shape[1]
+    kind = ik[KIND]
+    for i in nb.prange(n):
+        f[AX, i] = 0.0
+        f[AY, i] = 0.0
+        f[DRHO, i] = 0.0
+        w[VMAX_MU, i] = 0.0
+    inv_h = 1.0 / h
+    supp2 = (SUPPORT * h) ** 2
+    eta2 = 0.01 * h * h
+    visc = alpha * c0 * h
+    diff = 2.0 * delta * h * c0
+    hydro = -rho0 * gy / (c0 * c0)
+    nstrips = (ncy + rows - 1) // rows
+    for colour in range(2):
+        count = (nstrips - colour + 1) // 2
+        # strips differ in work (water below, air above): spread each thread's share over
+        # the height; which thread takes which strip never changes the result
+        stride = _spread(count)
+        for k in nb.prange(count):
+            s = (k * stride) % count
+            _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, supp2, eta2,
+                   visc, diff, hydro, h, kernel, use_delta)
+    for i in nb.prange(n):
+        if kind[i] == FLUID:
+            f[AX, i] += gx
+            f[AY, i] += gy
