@@ -34,7 +34,8 @@ hydra:
     footer: |-
       Top-level keys: threads, size, t_end, output.dt, output.series_stride, output.progress.
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
-      solver.c0, solver.alpha, solver.delta, solver.rho0. Files and their variables: README.
+      solver.c0, solver.alpha, solver.delta, solver.rho0, solver.parallel (gather|strips),
+      solver.strip_factor. Files and their variables: README.
       Hydra's own options: sphflow --hydra-help
     template: |-
       ${hydra.help.header}

@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Speedup curve beyond 2 threads (issue 6), prepared for a machine with 16+ cores:
+# both strategies, sizes ~10,000 and 51,800, 1-32 threads; a few minutes in all.
+#   bash analysis/speedup_many_cores.sh [OUT_DIR]
+set -euo pipefail
+out=${1:-runs/bench}
+mkdir -p "$out"
+export NUMBA_NUM_THREADS=32
+for strategy in gather strips; do
+  sphflow-bench --sizes 10000,51800 --threads 1,2,4,8,16,32 --steps 10 --repeats 3 \
+    --set solver.parallel=$strategy --csv "$out/speedup_$strategy.csv"
+done
