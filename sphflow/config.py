@@ -6,7 +6,7 @@ naming the key, the value and what is allowed. Nothing here imports Numba.
 """
 
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any, Optional
 
@@ -124,11 +124,24 @@ SCENE_CHOICES = {"dof": ("heave", "planar"), "motion": ("free", "forced"),
 
 
 def register():
-    cs = ConfigStore.instance()
-    cs.store(name="sphflow_schema", node=Config)
-    for name, node in SCENE_SCHEMAS.items():
-        cs.store(group="schema/scene", name=name, node=node, package="scene")
-    cs.store(group="schema/solver", name="wcsph", node=SolverConf, package="solver")
+    """Store the top-level schema (it types ``solver`` and ``output``; each scene is typed by
+    its dataclass in ``validate``, which keeps ``sphflow --help`` free of schema groups)."""
+    ConfigStore.instance().store(name="sphflow_schema", node=Config)
+
+
+def _typed_scene(scene):
+    """The scene config merged into its schema: wrong types and unknown keys raise."""
+    from omegaconf.errors import OmegaConfBaseException
+
+    schema = SCENE_SCHEMAS[scene.name]
+    try:
+        return OmegaConf.merge(OmegaConf.structured(schema), scene)
+    except OmegaConfBaseException as err:
+        key = str(getattr(err, "key", None) or getattr(err, "full_key", "?"))
+        types = {f.name: f.type for f in fields(schema)}
+        kind = getattr(types.get(key), "__name__", str(types.get(key, "a known key")))
+        value = scene[key] if key in scene else None
+        raise ConfigError(f"scene.{key}", value, f"of type {kind}") from None
 
 
 def compose_config(overrides=()):
@@ -224,8 +237,8 @@ def parse_size(value):
 
 def validate(cfg) -> RunSpec:
     """Check every value of a composed config and return the run it describes."""
-    scene = cfg.scene
-    _choice("scene", scene.name, scene_names())
+    _choice("scene", cfg.scene.name, scene_names())
+    scene = _typed_scene(cfg.scene)
     params = {k: v for k, v in OmegaConf.to_container(scene, resolve=True).items()
               if k != "name"}
     for key, value in params.items():

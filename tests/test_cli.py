@@ -59,6 +59,11 @@ def test_default_run_directory_is_runs_date_time(tmp_path):
     (["solver.cfl=0"], "solver.cfl"),
     (["solver.kernl=cubic"], "solver.kernl"),
     (["output.dt=0"], "output.dt"),
+    (["scene.mass=abc"], "scene.mass"),
+    (["scene.deadrise=90"], "scene.deadrise"),
+    (["scene=dam_break", "scene.gravity=maybe"], "scene.gravity"),
+    (["scene.nosuch=1"], "scene.nosuch"),
+    (["solver.parallel=omp"], "solver.parallel"),
 ])
 def test_bad_input_is_one_line_naming_the_key(tmp_path, args, key):
     res = sphflow(*args, cwd=tmp_path)

@@ -1,8 +1,5 @@
 # Water at rest in an open tank; pressure against rho0 g (H - y).
-defaults:
-  - /schema/scene/hydrostatic@_here_
-  - _self_
-
+name: hydrostatic
 width: 1.0       # tank width, m
 depth: 0.5       # water depth H, m
 t_end: 1.0       # default end time, s

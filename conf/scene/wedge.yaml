@@ -1,9 +1,6 @@
 # Free fall of a rigid symmetric wedge into calm water (the seed paper's case, deadrise 20 deg).
 # Geometry, mass and impact speed of Yettou et al. (2006); Shah's 20-deg data are not public.
-defaults:
-  - /schema/scene/wedge@_here_
-  - _self_
-
+name: wedge
 deadrise: 20.0      # degrees
 breadth: 1.2        # chine to chine, m
 mass: 94.0          # kg per metre of depth

@@ -1,8 +1,4 @@
 # A rigid wedge driven down at constant speed v0: the slamming force of a prescribed motion.
-defaults:
-  - /schema/scene/wedge_forced@_here_
-  - _self_
-
 name: wedge_forced
 deadrise: 20.0      # degrees
 breadth: 1.2        # chine to chine, m

@@ -1,9 +1,5 @@
 # Yettou, Desrochers & Champoux (2006) drop test: deadrise 25 deg, measured velocity to 40 ms.
 # Experiment: shared/reference/wedge_yettou2006_25deg_velocity.csv (copy in sphflow/data).
-defaults:
-  - /schema/scene/wedge_yettou@_here_
-  - _self_
-
 name: wedge_yettou
 deadrise: 25.0      # degrees
 breadth: 1.2        # chine to chine, m

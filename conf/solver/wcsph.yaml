@@ -1,8 +1,4 @@
 # Weakly-compressible SPH of the seed paper: continuity, momentum with Monaghan viscosity, Tait EOS.
-defaults:
-  - /schema/solver/wcsph@_here_
-  - _self_
-
 kernel: wendland   # wendland (Wendland C2) | cubic (cubic B-spline); support 2h
 h_dx: 1.3          # smoothing length over particle spacing
 cfl: 0.25          # dt = cfl * min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|))
