@@ -13,6 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
+from .cells import cell_of, row_span
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, U, V, X, Y
 from .kernels import SUPPORT, kernel_f
 
@@ -64,14 +65,12 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
             continue
         xi = x[i]
         yi = y[i]
-        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
-        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
         fx = 0.0
         fy = 0.0
         for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            row = ry * ncx
-            for j in range(cell_start[row + max(cx - 1, 0)],
-                           cell_start[row + min(cx + 1, ncx - 1) + 1]):
+            j0, j1 = row_span(cell_start, ncx, ry, cx)
+            for j in range(j0, j1):
                 if kind[j] != FLUID:
                     continue
                 dx = xi - x[j]

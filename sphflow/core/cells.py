@@ -32,16 +32,29 @@ class Grid:
         return self.nx * self.ny
 
 
+@nb.njit(inline="always", cache=True)
+def cell_of(x, y, x0, y0, inv_cs, ncx, ncy):
+    """Cell (cx, cy) of a point, clamped into the grid."""
+    cx = min(max(int((x - x0) * inv_cs), 0), ncx - 1)
+    cy = min(max(int((y - y0) * inv_cs), 0), ncy - 1)
+    return cx, cy
+
+
+@nb.njit(inline="always", cache=True)
+def row_span(cell_start, ncx, ry, cx):
+    """Sorted-index range [j0, j1) of the cells cx - 1 .. cx + 1 of row ry (one contiguous
+    block of memory); loop ry over cy - 1 .. cy + 1 for the full 3 x 3 stencil."""
+    row = ry * ncx
+    return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, ncx - 1) + 1]
+
+
 @nb.njit(parallel=True, cache=True)
 def cell_keys(f, x0, y0, inv_cs, ncx, ncy, keys):
     """Row-major cell index of every particle (clamped into the grid)."""
     x = f[X]
     y = f[Y]
     for i in nb.prange(x.size):
-        cx = int((x[i] - x0) * inv_cs)
-        cy = int((y[i] - y0) * inv_cs)
-        cx = min(max(cx, 0), ncx - 1)
-        cy = min(max(cy, 0), ncy - 1)
+        cx, cy = cell_of(x[i], y[i], x0, y0, inv_cs, ncx, ncy)
         keys[i] = cy * ncx + cx
 
 

@@ -24,6 +24,7 @@ number of threads.
 import math
 
 import numba as nb
+from .cells import cell_of, row_span
 from .eos import density, pressure
 from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
@@ -62,14 +63,11 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
         # gravity minus the wall particle's own acceleration (Adami et al. 2012, eq. 27)
         bx = gx - f[AX, i]
         by = gy - f[AY, i]
-        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
-        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
         sw = 0.0
         sp = 0.0
         for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            row = ry * ncx
-            j0 = cell_start[row + max(cx - 1, 0)]
-            j1 = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            j0, j1 = row_span(cell_start, ncx, ry, cx)
             for j in range(j0, j1):
                 if kind[j] != FLUID:
                     continue
@@ -119,16 +117,13 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
         vi = v[i]
         rhoi = rho[i]
         pri = pr[i]
-        cx = min(max(int((xi - x0) * inv_cs), 0), ncx - 1)
-        cy = min(max(int((yi - y0) * inv_cs), 0), ncy - 1)
+        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
         ax = 0.0
         ay = 0.0
         dr = 0.0
         mumax = 0.0
         for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            row = ry * ncx
-            j0 = cell_start[row + max(cx - 1, 0)]
-            j1 = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            j0, j1 = row_span(cell_start, ncx, ry, cx)
             for j in range(j0, j1):
                 dx = xi - x[j]
                 dy = yi - y[j]
@@ -208,13 +203,11 @@ def neighbour_count(f, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, counts):
         counts[i] = 0
         if kind[i] != FLUID:
             continue
-        cx = min(max(int((x[i] - x0) * inv_cs), 0), ncx - 1)
-        cy = min(max(int((y[i] - y0) * inv_cs), 0), ncy - 1)
+        cx, cy = cell_of(x[i], y[i], x0, y0, inv_cs, ncx, ncy)
         c = 0
         for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            row = ry * ncx
-            for j in range(cell_start[row + max(cx - 1, 0)],
-                           cell_start[row + min(cx + 1, ncx - 1) + 1]):
+            j0, j1 = row_span(cell_start, ncx, ry, cx)
+            for j in range(j0, j1):
                 if j != i and (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < supp2:
                     c += 1
         counts[i] = c

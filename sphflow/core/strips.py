@@ -18,6 +18,7 @@ import math
 
 import numba as nb
 
+from .cells import row_span
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT, kernel_f
 
@@ -83,7 +84,6 @@ def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, supp2, eta2, visc, di
     kind = ik[KIND]
     for cy in range(s * rows, min((s + 1) * rows, ncy)):
         row = cy * ncx
-        up = row + ncx
         for cx in range(ncx):
             c = row + cx
             right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
@@ -99,8 +99,8 @@ def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, supp2, eta2, visc, di
                     _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2,
                           visc, diff, hydro, h, kernel, use_delta)
                 if cy + 1 < ncy:
-                    for j in range(cell_start[up + max(cx - 1, 0)],
-                                   cell_start[up + min(cx + 1, ncx - 1) + 1]):
+                    j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
+                    for j in range(j0, j1):
                         _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2,
                               eta2, visc, diff, hydro, h, kernel, use_delta)
 
