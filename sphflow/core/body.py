@@ -15,7 +15,8 @@ import numpy as np
 
 from .cells import cell_of, row_span
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, U, V, X, Y
-from .kernels import SUPPORT, kernel_f
+from .kernels import SUPPORT
+from .rates import pair_terms
 
 
 @nb.njit(parallel=True, cache=True)
@@ -78,11 +79,8 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
                 r2 = dx * dx + dy * dy
                 if r2 >= supp2:
                     continue
-                fij = kernel_f(kernel, math.sqrt(r2), inv_h)
-                vdotr = (u[i] - u[j]) * dx + (v[i] - v[j]) * dy
-                coef = pr[i] + pr[j]
-                if vdotr < 0.0:
-                    coef -= visc * vdotr / (r2 + eta2) / (0.5 * (rho[i] + rho[j]))
+                fij, _, coef, _ = pair_terms(kernel, r2, dx, dy, u[i] - u[j], v[i] - v[j],
+                                             pr[i], pr[j], rho[i], rho[j], inv_h, eta2, visc, h)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
         out[0, i] = m[i] * fx

@@ -32,6 +32,21 @@ from .kernels import SUPPORT, kernel_f, kernel_w
 NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
 
 
+@nb.njit(inline="always", cache=True)
+def pair_terms(kernel, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, inv_h, eta2, visc, h):
+    """The shared terms of one pair within the support: the gradient factor f_ij, v_ij . x_ij,
+    the momentum coefficient p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij and mu_ij (0 if receding)."""
+    fij = kernel_f(kernel, math.sqrt(r2), inv_h)
+    vdotr = du * dx + dv * dy
+    coef = pri + prj
+    mu = 0.0
+    if vdotr < 0.0:
+        q = vdotr / (r2 + eta2)  # mu_ij / h
+        coef -= visc * q / (0.5 * (rhoi + rhoj))
+        mu = -h * q
+    return fij, vdotr, coef, mu
+
+
 @nb.njit(parallel=True, cache=True)
 def fluid_pressure(f, w, ik, rho0, b):
     """Pressure and p/rho^2 of every fluid particle, once per step."""
@@ -130,20 +145,13 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
                 r2 = dx * dx + dy * dy
                 if r2 >= supp2:
                     continue
-                fij = kernel_f(kernel, math.sqrt(r2), inv_h)
-                du = ui - u[j]
-                dv = vi - v[j]
-                vdotr = du * dx + dv * dy
+                fij, vdotr, coef, mu = pair_terms(kernel, r2, dx, dy, ui - u[j], vi - v[j], pri,
+                                                  pr[j], rhoi, rho[j], inv_h, eta2, visc, h)
                 mj = m[j]
                 mf = mj * fij
                 dr += mf * vdotr
-                coef = pri + pr[j]
-                if vdotr < 0.0:
-                    mu = vdotr / (r2 + eta2)  # mu_ij / h
-                    coef -= visc * mu / (0.5 * (rhoi + rho[j]))
-                    mu = -h * mu
-                    if mu > mumax:
-                        mumax = mu
+                if mu > mumax:
+                    mumax = mu
                 ax -= coef * mf * dx
                 ay -= coef * mf * dy
                 if use_delta:

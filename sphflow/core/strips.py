@@ -20,7 +20,8 @@ import numba as nb
 
 from .cells import row_span
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, U, V, VMAX_MU, X, Y
-from .kernels import SUPPORT, kernel_f
+from .kernels import SUPPORT
+from .rates import pair_terms
 
 
 def strip_rows(strip_factor):
@@ -41,17 +42,9 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2, v
     r2 = dx * dx + dy * dy
     if r2 >= supp2:
         return
-    fij = kernel_f(kernel, math.sqrt(r2), inv_h)
-    du = ui - f[U, j]
-    dv = vi - f[V, j]
-    vdotr = du * dx + dv * dy
     rhoj = f[RHO, j]
-    coef = pri + w[PR, j]
-    mu = 0.0
-    if vdotr < 0.0:
-        q = vdotr / (r2 + eta2)
-        coef -= visc * q / (0.5 * (rhoi + rhoj))
-        mu = -h * q
+    fij, vdotr, coef, mu = pair_terms(kernel, r2, dx, dy, ui - f[U, j], vi - f[V, j], pri,
+                                      w[PR, j], rhoi, rhoj, inv_h, eta2, visc, h)
     mi = f[M, i]
     mj = f[M, j]
     gx = coef * fij * dx
