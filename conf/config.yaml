@@ -8,6 +8,7 @@ defaults:
 threads: null      # Numba threads; null: all cores (more than the cores is allowed, with a warning)
 size: small        # tiny (~2,000) | small (~10,000) | medium (51,800) | large (~200,000) | a particle count
 t_end: null        # physical end time in s; null: the scene's default
+repeat: 0          # repetition index for timing sweeps (sphflow -m repeat=0,1,2 ...); changes nothing else
 output:
   dt: null         # physical time between particle snapshots in s; null: the scene's default
   series_stride: 1 # steps between samples in series.nc
@@ -32,7 +33,8 @@ hydra:
       Examples: sphflow scene=hydrostatic size=tiny
                 sphflow -m threads=1,2 size=small,51800
     footer: |-
-      Top-level keys: threads, size, t_end, output.dt, output.series_stride, output.progress.
+      Top-level keys: threads, size, t_end, repeat, output.dt, output.series_stride, output.progress.
+      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
       solver.c0, solver.alpha, solver.delta, solver.rho0, solver.parallel (gather|strips),
       solver.strip_factor. Files and their variables: README.

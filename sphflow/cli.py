@@ -150,20 +150,27 @@ def _explain(err, parsed):
 
 
 def max_threads(overrides):
-    """The most threads any job of the command line asks for (0 if it asks for none)."""
-    best = 0
+    """The most threads any job of the command line (or of a named experiment it selects)
+    asks for (0 if it asks for none)."""
+    values = []
     try:
         parsed = _parse(overrides)
     except UsageError:
         return 0
     for ov in parsed:
-        if ov.key_or_group != "threads":
-            continue
-        for v in _values(ov):
-            try:
-                best = max(best, int(float(v)))
-            except ValueError:
-                pass
+        if ov.key_or_group == "threads":
+            values += _values(ov)
+        elif ov.key_or_group == "experiment":
+            path = conf_dir() / "experiment" / f"{_values(ov)[0]}.yaml"
+            if path.is_file():
+                params = OmegaConf.select(OmegaConf.load(path), "hydra.sweeper.params") or {}
+                values += str(params.get("threads", "")).split(",")
+    best = 0
+    for v in values:
+        try:
+            best = max(best, int(float(v)))
+        except ValueError:
+            pass
     return best
 
 

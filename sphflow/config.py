@@ -87,6 +87,7 @@ class Config:
     threads: Optional[int] = None  # None: all cores
     size: Any = "small"  # preset name or total particle count
     t_end: Optional[float] = None  # s; None: the scene's default
+    repeat: int = 0  # repetition index for timing sweeps (repeat=0,1,2); changes nothing else
     output: OutputConf = field(default_factory=OutputConf)
 
 
@@ -263,6 +264,7 @@ def validate(cfg) -> RunSpec:
     cores = os.cpu_count() or 1
     threads = _number("threads", cfg.threads, "a whole number from 1 to 1024 (or null: all "
                       "cores)", 1, 1024, integer=True, optional=True) or cores
+    _number("repeat", cfg.repeat, "a whole number >= 0 (a repetition index)", 0, integer=True)
     t_end = _number("t_end", cfg.t_end, "a positive time in s (or null: the scene's "
                     "default)", 0.0, low_open=True, optional=True)
     out = cfg.output

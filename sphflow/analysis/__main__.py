@@ -1,0 +1,97 @@
+"""``sphflow-analyze KIND DIR [DIR ...]``: figures and tables from run or sweep directories,
+written into the first one.
+
+  speedup    speedup.png, speedup.csv, speedup.md      (threads x size sweeps)
+  velocity   velocity.png                              (wedge runs; one panel per deadrise)
+  particles  particles.png  [--time 0.03]              (one run or the first job)
+  error      error_vs_time.png, error_vs_time.csv  [--error error_velocity_rms]
+  front      front.png                                 (dam-break runs)
+  report     runs.csv, runs.md                         (every job: keys, status, errors, timings)
+Every kind also writes runs.csv and lists the jobs that did not complete.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from .figures import error_vs_time, front_figure, particles_figure, speedup, speedup_figure, \
+    velocity_figure
+from .sweep import failed_jobs, open_sweep
+
+KINDS = ("speedup", "velocity", "particles", "error", "front", "report")
+
+
+def _markdown(df):
+    cols = list(df.columns)
+    lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + " --- |" * len(cols)]
+    for _, r in df.iterrows():
+        lines.append("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v)
+                                       for v in r.values) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
+    """Make the ``kind`` outputs for the runs in ``directories`` (runs or sweeps) into the
+    first directory; returns (paths written, table of the jobs that did not complete)."""
+    import pandas as pd
+
+    dirs = [Path(d) for d in ([directories] if isinstance(directories, (str, Path))
+                              else directories)]
+    d = dirs[0]
+    table = pd.concat([open_sweep(x) for x in dirs], ignore_index=True)
+    written = []
+    summary = table.drop(columns=["path"])
+    summary.to_csv(d / "runs.csv", index=False)
+    written.append(d / "runs.csv")
+    done = [Path(p) for p, s in zip(table["path"], table.get("status", [])) if s == "completed"]
+    if kind == "report":
+        (d / "runs.md").write_text(_markdown(summary))
+        written.append(d / "runs.md")
+    elif kind == "speedup":
+        sp = speedup(table)
+        sp.to_csv(d / "speedup.csv", index=False)
+        (d / "speedup.md").write_text(_markdown(sp))
+        speedup_figure(table, d / "speedup.png")
+        written += [d / "speedup.csv", d / "speedup.md", d / "speedup.png"]
+    elif kind == "velocity":
+        velocity_figure(done, d / "velocity.png")
+        written.append(d / "velocity.png")
+    elif kind == "particles":
+        particles_figure(done[0], time, d / "particles.png")
+        written.append(d / "particles.png")
+    elif kind == "error":
+        _, order = error_vs_time(table, error, out=d / "error_vs_time.png")
+        cols = [c for c in ("job", "n_particles", "dx", "wall_time_s", error) if c in table]
+        table[cols].assign(order=order).to_csv(d / "error_vs_time.csv", index=False)
+        written += [d / "error_vs_time.png", d / "error_vs_time.csv"]
+    elif kind == "front":
+        front_figure(done, d / "front.png")
+        written.append(d / "front.png")
+    return written, failed_jobs(table)
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="sphflow-analyze", description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter,
+                                 epilog=__doc__.split("\n\n", 1)[1])
+    ap.add_argument("kind", choices=KINDS)
+    ap.add_argument("directories", nargs="+", metavar="DIR")
+    ap.add_argument("--time", type=float, default=0.03, help="particles: snapshot time, s")
+    ap.add_argument("--error", default="error_velocity_rms", help="error: which error_* attribute")
+    args = ap.parse_args(argv)
+    for d in args.directories:
+        if not Path(d).is_dir():
+            print(f"sphflow-analyze: error: DIR={d!r} is not a directory (give run or sweep "
+                  f"directories)", file=sys.stderr)
+            return 2
+    written, failed = analyze(args.kind, args.directories, args.time, args.error)
+    for path in written:
+        print(f"wrote {path}")
+    for _, row in failed.iterrows():
+        print(f"job {row['job']} did not complete: {row.get('status')}: "
+              f"{row.get('status_message')}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

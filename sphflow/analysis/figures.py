@@ -1,0 +1,194 @@
+"""Tables and figures from runs and sweeps. Every figure function returns the matplotlib Figure
+and, given ``out``, writes it as PNG."""
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from .. import theory  # noqa: E402
+from ..reference import load_reference  # noqa: E402
+from .sweep import median_by  # noqa: E402
+
+
+def _save(fig, out):
+    if out is not None:
+        fig.tight_layout()
+        fig.savefig(out, dpi=110)
+    return fig
+
+
+# -- speedup ------------------------------------------------------------------------------
+def speedup(table):
+    """Speedup and parallel efficiency against threads, per particle count, from the median
+    wall time (time loop only) of the completed jobs."""
+    med = median_by(table, ("n_particles", "threads"), "wall_time_s")
+    out = []
+    for n, grp in med.groupby("n_particles"):
+        base = grp[grp["threads"] == grp["threads"].min()]["wall_time_s"].iloc[0]
+        t0 = grp["threads"].min()
+        grp = grp.assign(speedup=base / grp["wall_time_s"])
+        grp = grp.assign(efficiency=grp["speedup"] * t0 / grp["threads"])
+        out.append(grp)
+    import pandas as pd
+
+    return pd.concat(out, ignore_index=True) if out else med
+
+
+def speedup_figure(table, out=None, cores=None):
+    """The seed paper's Fig. 3: speedup (and efficiency) against threads, one curve per size,
+    the ideal line and this machine's core count marked."""
+    sp = speedup(table)
+    cores = cores or os.cpu_count()
+    fig, (ax, ae) = plt.subplots(1, 2, figsize=(10, 4))
+    tmax = int(sp["threads"].max()) if len(sp) else 1
+    ax.plot([1, tmax], [1, tmax], "k--", lw=1, label="ideal")
+    for n, grp in sp.groupby("n_particles"):
+        ax.plot(grp["threads"], grp["speedup"], "o-", label=f"{int(n)} particles")
+        ae.plot(grp["threads"], grp["efficiency"], "o-", label=f"{int(n)} particles")
+    for a in (ax, ae):
+        a.axvline(cores, color="grey", ls=":", label=f"{cores} cores")
+        a.set_xlabel("threads")
+        a.grid(alpha=0.3)
+        a.legend()
+    ax.set_ylabel("speedup (wall time of the time loop)")
+    ae.set_ylabel("parallel efficiency")
+    ae.set_ylim(0, 1.1)
+    ax.set_title("Speedup against threads")
+    ae.set_title("Parallel efficiency")
+    return _save(fig, out)
+
+
+# -- wedge ---------------------------------------------------------------------------------
+def velocity_figure(run_dirs, out=None):
+    """The seed paper's Fig. 5: downward velocity (and force) of free-falling wedges against
+    momentum theory and, at 25 degrees, the Yettou et al. (2006) experiment; one panel per
+    deadrise."""
+    runs = []
+    for d in run_dirs:
+        s = xr.open_dataset(Path(d) / "series.nc")
+        if "body_w" in s:
+            runs.append(s)
+    angles = sorted({float(s.attrs["deadrise"]) for s in runs})
+    fig, axes = plt.subplots(2, max(len(angles), 1), figsize=(4.2 * max(len(angles), 1), 7),
+                             squeeze=False)
+    for col, beta in enumerate(angles):
+        ax, af = axes[0, col], axes[1, col]
+        first = None
+        for s in runs:
+            a = s.attrs
+            if float(a["deadrise"]) != beta:
+                continue
+            first = first or a
+            t = s.t.values - a["t_contact"]
+            lab = f"sphflow {a['n_particles']}" + ("" if a["gravity"] else ", g = 0")
+            ax.plot(1e3 * t, -s.body_w.values, label=lab)
+            af.plot(1e3 * t, s.body_fz.values / 1e3, label=lab)
+        tt = np.linspace(0, float(first["t_end"]) - first["t_contact"], 300)
+        for k, name, style in ((theory.VON_KARMAN, "von Karman", "--"),
+                               (theory.WAGNER, "Wagner", ":")):
+            v, _ = theory.free_fall(tt, beta, first["body_mass"], first["v0"], k,
+                                    g=first["gravity"], breadth=first["breadth"])
+            ax.plot(1e3 * tt, v, "k" + style, lw=1, label=f"theory, {name}")
+            af.plot(1e3 * tt, first["body_mass"] * (np.gradient(-v, tt) + first["gravity"]) / 1e3,
+                    "k" + style, lw=1, label=f"theory, {name}")
+        if abs(beta - 25.0) < 1e-9:
+            ref = load_reference("wedge_yettou2006_25deg_velocity")
+            ax.plot(ref["t_ms"], ref["v_down_m_per_s"], "o", mfc="none", color="k", ms=4,
+                    label="Yettou et al. 2006")
+        ax.set_title(f"deadrise {beta:g} deg")
+        ax.set_ylabel("downward velocity (m/s)")
+        af.set_ylabel("vertical force (kN/m)")
+        af.set_xlabel("time after first contact (ms)")
+        for a in (ax, af):
+            a.grid(alpha=0.3)
+            a.legend(fontsize=7)
+    for s in runs:
+        s.close()
+    return _save(fig, out)
+
+
+def particles_figure(run_dir, t=0.03, out=None, window=None):
+    """The seed paper's Fig. 4: particles at the snapshot nearest time t, coloured by
+    pressure (walls and body grey)."""
+    with xr.open_dataset(Path(run_dir) / "particles.nc") as p:
+        k = int(np.argmin(np.abs(p.time.values - t)))
+        x, y, pr = p.x.values[k], p.y.values[k], p.p.values[k]
+        kind = p.kind.values
+        when = float(p.time.values[k])
+        attrs = dict(p.attrs)
+    if window is None and "breadth" in attrs:  # wedges: the region around the wedge
+        xc, b, surf = 0.5 * attrs["tank_width"], attrs["breadth"], attrs["water_depth"]
+        window = (xc - 0.8 * b, xc + 0.8 * b, surf - 0.45 * b, surf + 0.3 * b)
+    if window:
+        sel = (x >= window[0]) & (x <= window[1]) & (y >= window[2]) & (y <= window[3])
+        x, y, pr, kind = x[sel], y[sel], pr[sel], kind[sel]
+    fig, ax = plt.subplots(figsize=(10, 4.6))
+    fluid = kind == 0
+    size = float(np.clip(3e4 / max(len(x), 1), 1.0, 20.0))
+    ax.scatter(x[~fluid], y[~fluid], s=size, c="0.55", lw=0, label="walls and body")
+    sc = ax.scatter(x[fluid], y[fluid], s=size, c=pr[fluid] / 1e3, cmap="viridis", lw=0,
+                    vmin=0, vmax=np.percentile(pr[fluid], 99.5) / 1e3)
+    fig.colorbar(sc, ax=ax, label="pressure (kPa)")
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{attrs.get('scene')} at t = {when:.4g} s ({attrs.get('n_particles')} "
+                 f"particles)")
+    return _save(fig, out)
+
+
+# -- work-precision -------------------------------------------------------------------------
+def error_vs_time(table, error="error_velocity_rms", x="wall_time_s", out=None):
+    """Error against wall time (log-log) of a sweep, with the observed convergence order in dx
+    when dx varies. Returns (figure, order or None)."""
+    ok = table[(table["status"] == "completed") & table[error].notna()] if error in table \
+        else table.iloc[0:0]
+    fig, ax = plt.subplots(figsize=(6, 4.4))
+    order = None
+    if len(ok):
+        ax.loglog(ok[x], ok[error], "o")
+        for _, r in ok.iterrows():
+            ax.annotate(f"{int(r['n_particles'])}", (r[x], r[error]), fontsize=7,
+                        textcoords="offset points", xytext=(3, 3))
+        if ok["dx"].nunique() > 1:
+            order = float(np.polyfit(np.log(ok["dx"]), np.log(ok[error]), 1)[0])
+            ax.set_title(f"{error} against {x} (order in dx: {order:.2f})")
+        else:
+            ax.set_title(f"{error} against {x}")
+    ax.set_xlabel(f"{x} (s)" if x.endswith("_s") else x)
+    ax.set_ylabel(error)
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, out), order
+
+
+# -- dam break ------------------------------------------------------------------------------
+def front_figure(run_dirs, out=None):
+    """Surge front Z(T) of dam-break runs against Koshizuka & Oka and Martin & Moyce."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for tag, name, marker in (("Koshizuka & Oka 1996", "dambreak_koshizuka_oka_1996_front", "o"),
+                              ("Martin & Moyce 1952",
+                               "dambreak_martin_moyce_1952_a1p125in_front", "s")):
+        ref = load_reference(name)
+        ax.plot(ref["T"], ref["Z"], marker, mfc="none", color="k", label=f"{tag} (experiment)")
+    for d in run_dirs:
+        with xr.open_dataset(Path(d) / "series.nc") as s:
+            if "front_x" not in s:
+                continue
+            a = s.attrs
+            lc = a["column_width"]
+            ax.plot(s.t.values * np.sqrt(2 * a["gravity"] / lc), s.front_x.values / lc,
+                    label=f"sphflow, {a['n_particles']} particles")
+    ax.set_xlabel(r"$T = t\,\sqrt{2g/L}$")
+    ax.set_ylabel(r"$Z = x_{front} / L$")
+    ax.set_xlim(0, 3.2)
+    ax.set_ylim(1, 4.2)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    ax.set_title("Dam break (column L x 2L): surge front")
+    return _save(fig, out)

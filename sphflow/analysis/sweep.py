@@ -1,0 +1,91 @@
+"""Open one run directory or a whole sweep (Hydra multirun folder) as tables."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import xarray as xr
+import yaml
+
+SUMMARY_ATTRS = ("scene", "status", "status_message", "n_particles", "n_fluid", "threads",
+                 "size", "dx", "h", "c0", "cfl", "kernel", "delta", "alpha", "parallel",
+                 "deadrise", "v0", "steps", "wall_time_s", "compile_time_s",
+                 "particle_steps_per_s", "particle_evaluations_per_s")
+
+
+def open_run(run_dir, chunks=None):
+    """(particles, series) Datasets of a run directory, opened lazily (``chunks`` as for
+    ``xarray.open_dataset``; {} gives dask arrays where dask is installed)."""
+    run_dir = Path(run_dir)
+    return (xr.open_dataset(run_dir / "particles.nc", chunks=chunks),
+            xr.open_dataset(run_dir / "series.nc", chunks=chunks))
+
+
+def _overrides(job_dir):
+    path = job_dir / ".hydra" / "overrides.yaml"
+    if not path.is_file():
+        return {}
+    out = {}
+    for item in yaml.safe_load(path.read_text()) or []:
+        key, _, value = str(item).lstrip("+~").partition("=")
+        if key.startswith("hydra"):
+            continue
+        out[key] = value
+    return out
+
+
+def _job_dirs(sweep_dir):
+    sweep_dir = Path(sweep_dir)
+    if (sweep_dir / "series.nc").is_file() or (sweep_dir / ".hydra").is_dir():
+        return [sweep_dir]
+    return sorted((d for d in sweep_dir.iterdir() if d.is_dir() and (d / ".hydra").is_dir()),
+                  key=lambda d: (len(d.name), d.name))
+
+
+def open_sweep(sweep_dir):
+    """One row per job of a sweep (or the one run of a run directory): the swept keys as they
+    were typed, the run's status and attributes (errors, timings, sizes). Jobs that failed
+    before writing files keep their status and message from ``error.txt``."""
+    rows = []
+    for job in _job_dirs(sweep_dir):
+        row = {"job": job.name, "path": str(job), **_overrides(job)}
+        series = job / "series.nc"
+        if series.is_file():
+            with xr.open_dataset(series) as s:
+                attrs = dict(s.attrs)
+            row.update({k: attrs.get(k) for k in SUMMARY_ATTRS})
+            row.update({k: v for k, v in attrs.items() if k.startswith("error_")})
+        else:
+            row["status"] = "failed"
+        err = job / "error.txt"
+        if err.is_file():
+            lines = dict(line.split(": ", 1) for line in err.read_text().splitlines()
+                         if ": " in line)
+            row["status"] = lines.get("status", row.get("status"))
+            row["status_message"] = lines.get("error", row.get("status_message"))
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    for col in table.columns:
+        if table[col].dtype == object:
+            converted = pd.to_numeric(table[col], errors="coerce")
+            if converted.notna().sum() == table[col].notna().sum() and col not in ("job",):
+                table[col] = converted
+    return table
+
+
+def failed_jobs(table):
+    """The rows of jobs that did not complete, with their status and message."""
+    if "status" not in table:
+        return table.iloc[0:0]
+    bad = table[table["status"] != "completed"]
+    cols = [c for c in ("job", "status", "status_message", "path") if c in bad]
+    return bad[cols]
+
+
+def median_by(table, keys, value):
+    """Median of ``value`` over repeats for every combination of ``keys``."""
+    ok = table[table["status"] == "completed"]
+    return ok.groupby(list(keys), as_index=False)[value].median()
+
+
+__all__ = ["open_run", "open_sweep", "failed_jobs", "median_by", "np"]
