@@ -18,7 +18,8 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from .config import ConfigError, compose_config, conf_dir, register, validate
+from .config import (ConfigError, available_cores, compose_config, conf_dir, register,
+                     validate)
 
 log = logging.getLogger("sphflow")
 
@@ -177,8 +178,21 @@ def max_threads(overrides):
 def size_numba_pool(overrides):
     if "NUMBA_NUM_THREADS" in os.environ or "numba" in sys.modules:
         return
-    want = max(os.cpu_count() or 1, min(max_threads(overrides), 1024))
+    want = max(os.cpu_count() or 1, min(max_threads(overrides), 1024))  # the pool, not a use
     os.environ["NUMBA_NUM_THREADS"] = str(want)
+
+
+def _check_thread_budget(hc, threads):
+    """Jobs run side by side (joblib launcher) must not ask for more threads than the cores."""
+    launcher = hc.launcher
+    if "joblib" not in str(launcher.get("_target_", "")):
+        return
+    n_jobs = launcher.get("n_jobs") or 1
+    cores = available_cores()
+    n_jobs = cores if n_jobs < 0 else n_jobs
+    if n_jobs * threads > cores:
+        raise ConfigError("threads", threads, f"at most {cores // n_jobs} with "
+                          f"hydra.launcher.n_jobs={n_jobs} on {cores} cores")
 
 
 def _task(cfg):
@@ -193,6 +207,7 @@ def _task(cfg):
     multirun = hc.mode == RunMode.MULTIRUN
     try:
         spec = validate(cfg)
+        _check_thread_budget(hc, spec.threads)
     except ConfigError as err:
         (out_dir / "error.txt").write_text(f"status: failed\nerror: {err}\n")
         log.error("job %s failed: %s", hc.job.num if multirun else "", err)

@@ -31,6 +31,14 @@ def conf_dir() -> Path:
     raise FileNotFoundError("sphflow's conf/ directory is missing from the installation")
 
 
+def available_cores():
+    """Cores this process may run on (the affinity mask: SLURM and cgroups respected)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def scene_names():
     return sorted(p.stem for p in (conf_dir() / "scene").glob("*.yaml"))
 
@@ -170,6 +178,9 @@ class ConfigError(ValueError):
         self.allowed = allowed
         super().__init__(f"{key}={value!r} is not allowed; {key} must be {allowed}")
 
+    def __reduce__(self):  # picklable, for launchers that run jobs in other processes
+        return (ConfigError, (self.key, self.value, self.allowed))
+
 
 @dataclass(frozen=True)
 class RunSpec:
@@ -261,7 +272,7 @@ def validate(cfg) -> RunSpec:
     if params.get("motion") == "forced" and params.get("v0", 1.0) <= 0.0:
         raise ConfigError("scene.v0", params["v0"], "a positive speed for a forced entry")
     size, n_target = parse_size(cfg.size)
-    cores = os.cpu_count() or 1
+    cores = available_cores()
     threads = _number("threads", cfg.threads, "a whole number from 1 to 1024 (or null: all "
                       "cores)", 1, 1024, integer=True, optional=True) or cores
     _number("repeat", cfg.repeat, "a whole number >= 0 (a repetition index)", 0, integer=True)

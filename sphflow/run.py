@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from . import __version__
-from .config import RunSpec
+from .config import RunSpec, available_cores
 
 log = logging.getLogger("sphflow")
 
@@ -180,7 +180,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     from .store import ParticleWriter, SeriesWriter
 
     out_dir = Path(out_dir)
-    cores = os.cpu_count() or 1
+    cores = available_cores()
     if spec.threads > cores:
         log.warning("threads=%d is more than the %d cores of this machine: threads will share "
                     "cores (timings then measure oversubscription)", spec.threads, cores)

@@ -90,3 +90,20 @@ def test_deadrise_sweep_runs_every_job_with_its_theory_error(tmp_path):
         with xr.open_dataset(tmp_path / "sweep" / job / "series.nc") as s:
             assert s.attrs["deadrise"] == deadrise
             assert "error_velocity_theory" in s.attrs
+
+
+def test_parallel_launcher_keeps_jobs_times_threads_within_the_cores(tmp_path):
+    res = sphflow("-m", "hydra/launcher=parallel", "scene=hydrostatic", "size=tiny",
+                  "t_end=0.002", "threads=1,2", "hydra.sweep.dir=j", cwd=tmp_path)
+    assert (tmp_path / "j" / "0" / "particles.nc").is_file()  # threads=1 x 2 jobs fits
+    if (os.cpu_count() or 1) <= 2:
+        assert "threads must be at most" in (tmp_path / "j" / "1" / "error.txt").read_text()
+        assert res.returncode != 0
+
+
+def test_submitit_local_launcher_runs_the_jobs(tmp_path):
+    res = sphflow("-m", "hydra/launcher=submitit_local", "scene=hydrostatic", "size=tiny",
+                  "t_end=0.002", "threads=1", "hydra.sweep.dir=k", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    with xr.open_dataset(tmp_path / "k" / "0" / "series.nc") as s:
+        assert s.attrs["status"] == "completed"

@@ -7,6 +7,7 @@ written into the first one.
   error      error_vs_time.png, error_vs_time.csv  [--error error_velocity_rms]
   front      front.png                                 (dam-break runs)
   report     runs.csv, runs.md                         (every job: keys, status, errors, timings)
+  vtk        <run>/vtk/particles_NNNN.vtu + particles.pvd for ParaView (every completed run)
 Every kind also writes runs.csv and lists the jobs that did not complete.
 """
 
@@ -18,7 +19,7 @@ from .figures import error_vs_time, front_figure, particles_figure, speedup, spe
     velocity_figure
 from .sweep import failed_jobs, open_sweep
 
-KINDS = ("speedup", "velocity", "particles", "error", "front", "report")
+KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "vtk")
 
 
 def _markdown(df):
@@ -64,6 +65,10 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
         cols = [c for c in ("job", "n_particles", "dx", "wall_time_s", error) if c in table]
         table[cols].assign(order=order).to_csv(d / "error_vs_time.csv", index=False)
         written += [d / "error_vs_time.png", d / "error_vs_time.csv"]
+    elif kind == "vtk":
+        from .vtk import export_vtk
+
+        written += [export_vtk(p) for p in done]
     elif kind == "front":
         front_figure(done, d / "front.png")
         written.append(d / "front.png")
