@@ -22,12 +22,17 @@ from .sweep import failed_jobs, open_sweep
 KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "vtk")
 
 
+def _cell(v):
+    if isinstance(v, float):
+        return str(int(v)) if v.is_integer() and abs(v) < 1e15 else f"{v:.4g}"
+    return "" if v is None else str(v)
+
+
 def _markdown(df):
     cols = list(df.columns)
     lines = ["| " + " | ".join(map(str, cols)) + " |", "|" + " --- |" * len(cols)]
     for _, r in df.iterrows():
-        lines.append("| " + " | ".join(f"{v:.4g}" if isinstance(v, float) else str(v)
-                                       for v in r.values) + " |")
+        lines.append("| " + " | ".join(_cell(v) for v in r.values) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -158,10 +158,10 @@ def error_vs_time(table, error="error_velocity_rms", x="wall_time_s", out=None):
                         textcoords="offset points", xytext=(3, 3))
         if ok["dx"].nunique() > 1:
             order = float(np.polyfit(np.log(ok["dx"]), np.log(ok[error]), 1)[0])
-            ax.set_title(f"{error} against {x} (order in dx: {order:.2f})")
+            ax.set_title(f"{error} against run time (observed order in dx: {order:.2f})")
         else:
-            ax.set_title(f"{error} against {x}")
-    ax.set_xlabel(f"{x} (s)" if x.endswith("_s") else x)
+            ax.set_title(f"{error} against run time")
+    ax.set_xlabel("wall time of the time loop (s)" if x == "wall_time_s" else x)
     ax.set_ylabel(error)
     ax.grid(alpha=0.3, which="both")
     return _save(fig, out), order
