@@ -13,6 +13,11 @@ output:
   dt: null         # physical time between particle snapshots in s; null: the scene's default
   series_stride: 1 # steps between samples in series.nc
   progress: auto   # auto (bar on a terminal, else log lines) | bar | log | off
+guard:             # stability guard, checked every step (a breach stops the run: status unstable)
+  rho_band: 0.2    # fluid density within rho0 (1 +- rho_band)
+  max_move: 0.5    # cells (of 2h) a particle may move in one step
+  dt_floor: 0.001  # dt above dt_floor * h / c0
+  energy_growth: 0.5  # total energy may grow by at most this x the largest kinetic energy
 
 hydra:
   run:

@@ -89,6 +89,14 @@ class DamBreakConf(SceneConf):
 
 
 @dataclass
+class GuardConf:
+    rho_band: float = 0.2  # fluid density must stay within rho0 (1 +- rho_band)
+    max_move: float = 0.5  # no particle moves more than this many cells (2h) in one step
+    dt_floor: float = 1e-3  # dt must stay above dt_floor * h / c0
+    energy_growth: float = 0.5  # total energy may not grow by more than this x max kinetic
+
+
+@dataclass
 class Config:
     scene: Any = MISSING
     solver: SolverConf = field(default_factory=SolverConf)
@@ -97,6 +105,7 @@ class Config:
     t_end: Optional[float] = None  # s; None: the scene's default
     repeat: int = 0  # repetition index for timing sweeps (repeat=0,1,2); changes nothing else
     output: OutputConf = field(default_factory=OutputConf)
+    guard: GuardConf = field(default_factory=GuardConf)
 
 
 @dataclass
@@ -206,6 +215,7 @@ class RunSpec:
     rho0: float
     parallel: str
     strip_factor: float
+    guard: dict
     config_yaml: str
 
 
@@ -287,7 +297,8 @@ def validate(cfg) -> RunSpec:
     s = cfg.solver
     kernel = _choice("solver.kernel", s.kernel, KERNEL_NAMES)
     h_dx = _number("solver.h_dx", s.h_dx, "a number from 1.0 to 2.5", 1.0, 2.5)
-    cfl = _number("solver.cfl", s.cfl, "a number in (0, 1]", 0.0, 1.0, low_open=True)
+    cfl = _number("solver.cfl", s.cfl, "a number in (0, 4] (0.2-0.3 is safe)", 0.0, 4.0,
+                  low_open=True)
     c0_factor = _number("solver.c0_factor", s.c0_factor, "a number from 1 to 1000", 1.0,
                         1000.0)
     c0 = _number("solver.c0", s.c0, "a positive speed in m/s (or null: c0_factor times the "
@@ -298,11 +309,21 @@ def validate(cfg) -> RunSpec:
     parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
     strip_factor = _number("solver.strip_factor", s.strip_factor, "a number from 1 to 8", 1.0,
                            8.0)
+    gd = cfg.guard
+    guard = {
+        "rho_band": _number("guard.rho_band", gd.rho_band, "a number in (0, 1)", 0.0, 1.0,
+                            low_open=True),
+        "max_move": _number("guard.max_move", gd.max_move, "a positive number of cells",
+                            0.0, low_open=True),
+        "dt_floor": _number("guard.dt_floor", gd.dt_floor, "a number in [0, 1)", 0.0, 1.0),
+        "energy_growth": _number("guard.energy_growth", gd.energy_growth,
+                                 "a positive number", 0.0, low_open=True),
+    }
     return RunSpec(
         scene=scene.name, scene_params=params, gravity=bool(scene.gravity), size=size,
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
-        strip_factor=strip_factor,
+        strip_factor=strip_factor, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
     )

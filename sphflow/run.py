@@ -20,14 +20,18 @@ import numpy as np
 
 from . import __version__
 from .config import RunSpec, available_cores
+from .guard import Guard
+from .scenes.base import wall_layers
 
 log = logging.getLogger("sphflow")
 
 GRAVITY = 9.81
-RHO_BAND = 0.5  # density must stay within rho0 (1 +- RHO_BAND)
-DT_FLOOR = 1e-4  # dt below DT_FLOOR * h / c0 is a collapse
 EXIT_UNSTABLE = 3
 EXIT_INTERRUPTED = 130
+
+
+class Unstable(Exception):
+    """A guard breach outside the step loop (e.g. in the initial state)."""
 
 
 class Interrupted(Exception):
@@ -104,8 +108,6 @@ def build(spec: RunSpec):
     from .core.kernels import KERNELS
     from .core.step import Params
     from .scenes import make_scene
-    from .scenes.base import wall_layers
-
     scene = make_scene(spec.scene, **spec.scene_params)
     layers = wall_layers(spec.h_dx)
     try:
@@ -237,6 +239,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         "config": spec.config_yaml,
         **{k: float(v) for k, v in parts.info.items()},
     }
+    guard = Guard(stepper, scene, parts, params, spec.guard, g, wall_layers(spec.h_dx))
     series_meta = dict(getattr(scene, "series_meta", {}))
     pw = ParticleWriter(out_dir / "particles.nc", stepper.kind(), attrs)
     sw = SeriesWriter(out_dir / "series.nc", series_meta, attrs)
@@ -245,8 +248,9 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     def sample(t, step, dt):
         tot = stepper.totals()
         totals = dict(zip(("kinetic_energy", "potential_energy", "mass", "rho_min", "rho_max",
-                           "x_max", "y_max"), tot))
-        row = {"t": t, "step": step, "dt": dt, "max_speed": stepper.limits[0], **totals}
+                           "x_max", "y_max", "internal_energy"), tot))
+        row = {"t": t, "step": step, "dt": dt, "max_speed": stepper.limits[0],
+               "p_max": guard.p_max_step, **totals}
         row.update(scene.observe(stepper, totals, dx, params.rho0, g))
         sw.append(row)
         return totals
@@ -265,41 +269,38 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     wall0 = time.perf_counter()
     try:
         stepper.prepare()
-        sample(0.0, 0, 0.0)
+        breach = guard.check(0, 0.0)
+        guard.check_energy(sample(0.0, 0, 0.0), 0, 0.0)
+        if breach:
+            raise Unstable(breach)
         snapshot(0.0)
         next_out = out_dt
-        h_over_c = params.h / params.c0
         eps = 1e-9 * t_end
         while t < t_end - eps:
             dt = stepper.next_dt()
-            if not math.isfinite(dt) or dt < DT_FLOOR * h_over_c:
-                status = "unstable"
-                message = (f"time step collapsed to {dt:.3g} s (floor {DT_FLOOR:g} h/c0) at "
-                           f"step {steps}, t = {t:.6g} s")
+            breach = guard.check_dt(dt, steps, t)
+            if breach:
+                status, message = "unstable", breach
                 break
             target = min(next_out, t_end)
             if t + dt > target - eps:
                 dt = target - t
-            _, _, _, nonfinite = stepper.step(dt)
+            stepper.step(dt)
             t = target if abs(t + dt - target) <= eps else t + dt
             steps += 1
-            if nonfinite:
-                status = "unstable"
-                message = f"{nonfinite} fluid particles with NaN or infinite values at step {steps}, t = {t:.6g} s"
-                break
+            breach = guard.check(steps, t)
             if steps % spec.series_stride == 0:
                 totals = sample(t, steps, dt)
-                band = RHO_BAND * params.rho0
-                if not (params.rho0 - band < totals["rho_min"] and totals["rho_max"] < params.rho0 + band):
-                    status = "unstable"
-                    message = (f"fluid density left [{params.rho0 - band:g}, "
-                               f"{params.rho0 + band:g}] kg/m^3 at step {steps}, t = {t:.6g} s "
-                               f"(min {totals['rho_min']:.6g}, max {totals['rho_max']:.6g})")
-                    break
+                breach = breach or guard.check_energy(totals, steps, t)
+            if breach:
+                status, message = "unstable", breach
+                break
             if t >= next_out - eps:
                 snapshot(t)
                 next_out += out_dt
             progress.update(t, steps)
+    except Unstable as err:
+        status, message = "unstable", str(err)
     except (Interrupted, KeyboardInterrupt) as err:
         status = "interrupted"
         message = f"stopped by {err or 'SIGINT'} at step {steps}, t = {t:.6g} s"
@@ -338,6 +339,8 @@ def run(spec: RunSpec, out_dir) -> Outcome:
             "numba_threading_layer": numba.threading_layer(),
             **{f"time_{k}_s": v for k, v in stepper.timers.items()},
             "time_output_s": t_output,
+            "p_max": guard.p_max,
+            **{f"guard_{k}": v for k, v in spec.guard.items()},
         })
         for writer in (pw, sw):
             writer.set_attrs(final)

@@ -27,10 +27,12 @@ SERIES_VARS = {
     "dt": ("s", "time step"),
     "kinetic_energy": ("J m-1", "kinetic energy of the fluid per metre of depth"),
     "potential_energy": ("J m-1", "potential energy of the fluid per metre of depth, from y = 0"),
+    "internal_energy": ("J m-1", "elastic energy of the fluid under the Tait law, per metre"),
     "mass": ("kg m-1", "mass of the fluid per metre of depth"),
     "rho_min": ("kg m-3", "smallest fluid density"),
     "rho_max": ("kg m-3", "largest fluid density"),
     "max_speed": ("m s-1", "largest fluid speed"),
+    "p_max": ("Pa", "largest fluid pressure"),
 }
 
 STATUSES = ("running", "completed", "unstable", "interrupted", "failed")

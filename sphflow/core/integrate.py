@@ -57,10 +57,15 @@ def corrector(f, ik, dt):
 
 
 @nb.njit(cache=True)
-def fluid_totals(f, ik, gy, y_ref):
+def fluid_totals(f, ik, gy, y_ref, rho0, b):
     """Serial (fixed-order) sums over the fluid: kinetic energy, potential energy relative to
-    y_ref, mass, min and max density, max x (the front) and max y. Per metre of depth."""
+    y_ref, mass, min and max density, max x (the front), max y, and the internal (elastic)
+    energy of the Tait law, sum_i m_i e(rho_i) with e = int_rho0^rho p / rho^2 drho
+    = B [rho^6 / (6 rho0^7) + 1 / rho - 7 / (6 rho0)]. Per metre of depth."""
     kind = ik[KIND]
+    c6 = 1.0 / (6.0 * rho0 ** 7)
+    e0 = 7.0 / (6.0 * rho0)
+    ie = 0.0
     ke = 0.0
     pe = 0.0
     mass = 0.0
@@ -76,11 +81,13 @@ def fluid_totals(f, ik, gy, y_ref):
         pe -= m * gy * (f[Y, i] - y_ref)
         mass += m
         r = f[RHO, i]
+        r2 = r * r
+        ie += m * b * (r2 * r2 * r2 * c6 + 1.0 / r - e0)
         rmin = min(rmin, r)
         rmax = max(rmax, r)
         xmax = max(xmax, f[X, i])
         ymax = max(ymax, f[Y, i])
-    return ke, pe, mass, rmin, rmax, xmax, ymax
+    return ke, pe, mass, rmin, rmax, xmax, ymax, ie
 
 
 @nb.njit(cache=True)

@@ -12,7 +12,7 @@ import numpy as np
 
 from . import cells, integrate, rates, strips
 from .eos import tait_b
-from .fields import KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, Y
+from .fields import KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, X0, Y, Y0
 from .kernels import SUPPORT
 
 PHASES = ("neighbours", "rates", "integration")
@@ -69,7 +69,7 @@ class Stepper:
         self.ik = np.zeros((NI, n), dtype=np.int64)
         self.ik_tmp = np.zeros((NI, n), dtype=np.int64)
         self.w = np.zeros((NW, n))
-        for row, val in ((X, x), (Y, y), (U, u), (V, v), (RHO, rho), (M, m)):
+        for row, val in ((X, x), (Y, y), (U, u), (V, v), (RHO, rho), (M, m), (X0, x), (Y0, y)):
             self.f[row] = val
         self.ik[KIND] = kind
         self.ik[PID] = np.arange(n)
@@ -192,4 +192,5 @@ class Stepper:
         return k
 
     def totals(self, y_ref=0.0):
-        return integrate.fluid_totals(self.f, self.ik, self.params.gy, y_ref)
+        p = self.params
+        return integrate.fluid_totals(self.f, self.ik, p.gy, y_ref, p.rho0, p.b)

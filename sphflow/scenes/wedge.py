@@ -152,6 +152,12 @@ class Wedge(TankScene):
         return RigidBody(first, lx, ly, self.mass, self.inertia(), xc, yc, 0.0,
                          -self.v_release, dof, g, theta=self.heel)
 
+    def wedge_frame(self, body):
+        """Keel position and heel of the wedge in its current state (for the guard)."""
+        x, y, th = body.state[0], body.state[1], body.state[2]
+        yc = self.centroid_offset()
+        return x + math.sin(th) * yc, y - math.cos(th) * yc, th
+
     # -- observables ---------------------------------------------------------------------
     def observe(self, stepper, totals, dx, rho0, g):
         body = stepper.body

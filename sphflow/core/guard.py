@@ -1,0 +1,103 @@
+"""Per-step stability scans: per-particle flags reduced over fixed chunks (so the verdict and the
+worst particle never depend on the thread count), one parallel pass over the particles."""
+
+import math
+
+import numba as nb
+import numpy as np
+
+from .fields import BODY, FLUID, KIND, P, RHO, U, V, X, X0, Y, Y0
+
+NCHUNK = 256
+# criteria, in the order of the returned counts
+NONFINITE, DENSITY, MOVE, ESCAPE = range(4)
+NCRIT = 4
+
+
+@nb.njit(parallel=True, cache=True)
+def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badness):
+    """Count fluid particles that are not finite, outside [rho_lo, rho_hi], moved more than
+    ``max_move`` in the last step (from X0, Y0) or left the box x in [xlo, xhi], y >= ylo;
+    ``worst[c]`` is the sorted index of the worst one of criterion c (-1 if none). Returns the
+    largest fluid pressure. counts (NCRIT, NCHUNK) int, worst/badness (NCRIT, NCHUNK)."""
+    n = f.shape[1]
+    kind = ik[KIND]
+    size = (n + NCHUNK - 1) // NCHUNK
+    pmax = np.full(NCHUNK, -np.inf)
+    mm2 = max_move * max_move
+    for c in nb.prange(NCHUNK):
+        for k in range(NCRIT):
+            counts[k, c] = 0
+            worst[k, c] = -1
+            badness[k, c] = -1.0
+        pm = -np.inf
+        for i in range(c * size, min((c + 1) * size, n)):
+            if kind[i] != FLUID:
+                continue
+            x, y, rho = f[X, i], f[Y, i], f[RHO, i]
+            s = x + y + f[U, i] + f[V, i] + rho + w[P, i]
+            if not math.isfinite(s):
+                counts[NONFINITE, c] += 1
+                if worst[NONFINITE, c] < 0:
+                    worst[NONFINITE, c] = i
+                    badness[NONFINITE, c] = 1.0
+                continue
+            pm = max(pm, w[P, i])
+            dev = max(rho_lo - rho, rho - rho_hi)
+            if dev > 0.0:
+                counts[DENSITY, c] += 1
+                if dev > badness[DENSITY, c]:
+                    badness[DENSITY, c] = dev
+                    worst[DENSITY, c] = i
+            d2 = (x - f[X0, i]) ** 2 + (y - f[Y0, i]) ** 2
+            if d2 > mm2:
+                counts[MOVE, c] += 1
+                if d2 > badness[MOVE, c]:
+                    badness[MOVE, c] = d2
+                    worst[MOVE, c] = i
+            out = max(xlo - x, x - xhi, ylo - y)
+            if out > 0.0:
+                counts[ESCAPE, c] += 1
+                if out > badness[ESCAPE, c]:
+                    badness[ESCAPE, c] = out
+                    worst[ESCAPE, c] = i
+        pmax[c] = pm
+    return pmax.max()
+
+
+@nb.njit(parallel=True, cache=True)
+def inside_wedge(f, ik, xk, yk, theta, tanb, height, margin, flags):
+    """Flag fluid particles deeper than ``margin`` inside a wedge with keel (xk, yk), heel theta,
+    deadrise tan(beta) = tanb and chine height ``height`` above the keel. Returns the count."""
+    kind = ik[KIND]
+    c = math.cos(theta)
+    s = math.sin(theta)
+    n = f.shape[1]
+    for i in nb.prange(n):
+        flags[i] = 0
+        if kind[i] != FLUID:
+            continue
+        dx = f[X, i] - xk
+        dy = f[Y, i] - yk
+        bx = c * dx + s * dy  # body frame: keel at the origin, apex down
+        by = -s * dx + c * dy
+        depth = min((by - abs(bx) * tanb) / math.sqrt(1.0 + tanb * tanb), height - by)
+        if depth > margin:
+            flags[i] = 1
+    total = 0
+    for i in range(n):
+        total += flags[i]
+    return total
+
+
+def first_worst(counts, worst, badness, criterion):
+    """(count, worst sorted index) of one criterion from the per-chunk arrays."""
+    total = int(counts[criterion].sum())
+    if total == 0:
+        return 0, -1
+    k = int(np.argmax(badness[criterion]))
+    return total, int(worst[criterion, k])
+
+
+__all__ = ["scan", "inside_wedge", "first_worst", "NONFINITE", "DENSITY", "MOVE", "ESCAPE",
+           "BODY"]
