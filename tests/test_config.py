@@ -36,7 +36,7 @@ def test_scene_names_come_from_conf():
     ("t_end=-1", "t_end"),
     ("output.dt=0", "output.dt"),
     ("solver.cfl=0", "solver.cfl"),
-    ("solver.cfl=1.5", "solver.cfl"),
+    ("solver.cfl=4.5", "solver.cfl"),
     ("solver.kernel=gauss", "solver.kernel"),
     ("solver.h_dx=0.5", "solver.h_dx"),
     ("solver.delta=-0.1", "solver.delta"),
