@@ -21,9 +21,9 @@ guard:             # stability guard, checked every step (a breach stops the run
 
 hydra:
   run:
-    dir: runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${sphflow_dir:runs/%Y-%m-%d/%H-%M-%S}            # runs/<date>/<time>[_2, _3 if taken]
   sweep:
-    dir: runs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    dir: ${sphflow_dir:runs/multirun/%Y-%m-%d/%H-%M-%S}   # runs/multirun/<date>/<time>[_2, ...]
     subdir: ${hydra.job.num}
   job:
     name: sphflow

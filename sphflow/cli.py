@@ -126,6 +126,10 @@ def check_overrides(overrides, multirun):
         if not _key_exists(base, key):
             raise UsageError(f"unknown key '{key}'; the keys there are: "
                              f"{_allowed_keys(base, key)}")
+    for ov in parsed:
+        if ov.key_or_group in ("hydra.run.dir", "hydra.sweep.dir"):
+            _check_writable(ov.key_or_group, ov.get_value_element_as_str())
+    _check_writable("the current directory (for runs/)", ".")
     if multirun:
         return  # every job of a sweep checks its own values (a bad one fails that job alone)
     try:
@@ -136,6 +140,24 @@ def check_overrides(overrides, multirun):
         validate(cfg)
     except ConfigError as err:
         raise UsageError(str(err)) from None
+
+
+def _check_writable(key, path):
+    """Refuse an output place that cannot hold files: its nearest existing folder must take
+    a file (tried for real; permission bits alone say nothing to root)."""
+    import tempfile
+
+    probe = Path(path).absolute()
+    while not probe.exists():
+        probe = probe.parent
+    try:
+        if not probe.is_dir():
+            raise NotADirectoryError(f"{probe} is a file")
+        with tempfile.TemporaryFile(dir=probe):
+            pass
+    except OSError as err:
+        raise UsageError(f"{key}={path!r} cannot be written ({err.strerror or err}); choose a "
+                         "writable directory") from None
 
 
 def _explain(err, parsed):
@@ -195,6 +217,34 @@ def _check_thread_budget(hc, threads):
                           f"hydra.launcher.n_jobs={n_jobs} on {cores} cores")
 
 
+_CLAIMED = {}
+
+
+def claim_dir(pattern):
+    """Resolver ``${sphflow_dir:PATTERN}``: the strftime PATTERN of now, created here and now so
+    that two commands started in the same second never share a directory (the second gets a
+    suffix _2, _3, ...). The same PATTERN gives the same directory for the whole process."""
+    import time
+
+    if pattern not in _CLAIMED:
+        base = time.strftime(pattern)
+        path, k = base, 1
+        while True:
+            try:
+                os.makedirs(path)
+                break
+            except FileExistsError:
+                k += 1
+                path = f"{base}_{k}"
+        _CLAIMED[pattern] = path
+    return _CLAIMED[pattern]
+
+
+def _register_resolvers():
+    if not OmegaConf.has_resolver("sphflow_dir"):
+        OmegaConf.register_new_resolver("sphflow_dir", claim_dir)
+
+
 def _task(cfg):
     """Hydra task: one run into Hydra's output directory."""
     from hydra.core.hydra_config import HydraConfig
@@ -215,7 +265,15 @@ def _task(cfg):
             raise
         print(f"sphflow: {err}", file=sys.stderr)
         sys.exit(2)
-    outcome = run(spec, out_dir)
+    try:
+        outcome = run(spec, out_dir)
+    except OSError as err:  # e.g. a full disk: the files so far are closed by run()
+        msg = f"cannot write the output in {out_dir}: {err.strerror or err}"
+        log.error(msg)
+        if multirun:
+            raise
+        print(f"sphflow: error: {msg}", file=sys.stderr)
+        sys.exit(1)
     print(f"sphflow: {outcome.status}: wrote {out_dir}", file=sys.stderr)
     if outcome.status != "completed":
         (out_dir / "error.txt").write_text(f"status: {outcome.status}\nerror: {outcome.message}\n")
@@ -239,6 +297,7 @@ def main(argv=None):
             return 2
     size_numba_pool(overrides)
     register()
+    _register_resolvers()
     app = hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")(_task)
     sys.argv = [sys.argv[0], *argv]
     app()
