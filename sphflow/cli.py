@@ -137,7 +137,11 @@ def check_overrides(overrides, multirun):
     except (HydraException, OmegaConfBaseException) as err:
         raise UsageError(_explain(err, parsed)) from None
     try:
-        validate(cfg)
+        spec = validate(cfg)
+        from .run import build, check_times
+
+        scene, _, params = build(spec)
+        check_times(spec, scene, params)
     except ConfigError as err:
         raise UsageError(str(err)) from None
 
@@ -258,15 +262,14 @@ def _task(cfg):
     try:
         spec = validate(cfg)
         _check_thread_budget(hc, spec.threads)
+        outcome = run(spec, out_dir)  # checks times and sizes before it writes anything
     except ConfigError as err:
         (out_dir / "error.txt").write_text(f"status: failed\nerror: {err}\n")
         log.error("job %s failed: %s", hc.job.num if multirun else "", err)
         if multirun:
             raise
-        print(f"sphflow: {err}", file=sys.stderr)
+        print(f"sphflow: error: {err}", file=sys.stderr)
         sys.exit(2)
-    try:
-        outcome = run(spec, out_dir)
     except OSError as err:  # e.g. a full disk: the files so far are closed by run()
         msg = f"cannot write the output in {out_dir}: {err.strerror or err}"
         log.error(msg)
@@ -289,13 +292,13 @@ def main(argv=None):
 
     argv = sys.argv[1:] if argv is None else list(argv)
     overrides, flags, multirun, info = split_argv(argv)
+    size_numba_pool(overrides)
     if not info:
         try:
             check_overrides(overrides, multirun)
         except UsageError as err:
             print(f"sphflow: error: {err}", file=sys.stderr)
             return 2
-    size_numba_pool(overrides)
     register()
     _register_resolvers()
     app = hydra.main(config_path=str(conf_dir()), config_name="config", version_base="1.3")(_task)

@@ -124,6 +124,21 @@ def build(spec: RunSpec):
     return scene, particles, params
 
 
+def check_times(spec, scene, params):
+    """End time and snapshot interval must each span at least one time step (the first step's
+    acoustic limit). Raises ConfigError before anything is compiled or written."""
+    from .config import ConfigError
+
+    dt0 = params.cfl * params.h / (params.c0 + scene.v_ref())
+    t_end = spec.t_end if spec.t_end is not None else scene.default_t_end
+    out_dt = spec.output_dt if spec.output_dt is not None else scene.default_output_dt
+    if t_end < dt0:
+        raise ConfigError("t_end", t_end, f"at least one time step ({dt0:.3g} s here)")
+    if out_dt < dt0:
+        raise ConfigError("output.dt", out_dt, f"at least one time step ({dt0:.3g} s here)")
+    return t_end, out_dt
+
+
 def compile_core(params, with_body=False):
     """Compile (or load from Numba's cache) every function the loop calls, on a tiny dummy
     tank with the same types and literals (and a one-particle body if the scene has one);
@@ -194,8 +209,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     numba.set_num_threads(spec.threads)
 
     scene, parts, params = build(spec)
-    t_end = spec.t_end if spec.t_end is not None else scene.default_t_end
-    out_dt = spec.output_dt if spec.output_dt is not None else scene.default_output_dt
+    t_end, out_dt = check_times(spec, scene, params)
     g = -params.gy
     dx = parts.dx
     log.info("scene %s: %d particles (%d fluid), dx = %.4g m, h = %.4g m, c0 = %.4g m/s, "

@@ -82,3 +82,11 @@ def band_distance(value, lower, upper):
     lo = np.minimum(lower, upper)
     hi = np.maximum(lower, upper)
     return np.where(value < lo, lo - value, np.where(value > hi, value - hi, 0.0))
+
+
+def wagner_peak_pressure(v, deadrise_deg, rho=1000.0):
+    """Wagner's estimate of the peak (spray-root) pressure of a wedge entering at speed v:
+    p_max = rho/2 (dc/dt)^2 = rho v^2 pi^2 / (8 tan^2 beta) (small deadrise; Zhao & Faltinsen
+    1993)."""
+    tb = math.tan(math.radians(deadrise_deg))
+    return rho * v * v * math.pi ** 2 / (8.0 * tb * tb)

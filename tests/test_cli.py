@@ -107,3 +107,16 @@ def test_submitit_local_launcher_runs_the_jobs(tmp_path):
     assert res.returncode == 0, res.stderr
     with xr.open_dataset(tmp_path / "k" / "0" / "series.nc") as s:
         assert s.attrs["status"] == "completed"
+
+
+@pytest.mark.parametrize("args, key", [
+    (["t_end=1e-7"], "t_end"),
+    (["scene=hydrostatic", "size=tiny", "output.dt=1e-8"], "output.dt"),
+    (["scene.breadth=2.6"], "scene.breadth"),
+    (["guard.rho_band=0"], "guard.rho_band"),
+    (["repeat=-1"], "repeat"),
+])
+def test_values_that_need_the_scene_are_checked_before_any_run(tmp_path, args, key):
+    res = sphflow(*args, cwd=tmp_path)
+    assert res.returncode == 2 and key in res.stderr and "Traceback" not in res.stderr
+    assert not (tmp_path / "runs").exists()

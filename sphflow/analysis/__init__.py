@@ -9,4 +9,4 @@ the dam-break front.
 
 from .sweep import open_run, open_sweep, failed_jobs  # noqa: F401
 from .figures import (error_vs_time, front_figure, particles_figure, speedup,  # noqa: F401
-                      speedup_figure, velocity_figure)
+                      speedup_figure, stability_figure, velocity_figure)

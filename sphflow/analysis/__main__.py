@@ -7,6 +7,7 @@ written into the first one.
   error      error_vs_time.png, error_vs_time.csv  [--error error_velocity_rms]
   front      front.png                                 (dam-break runs)
   report     runs.csv, runs.md                         (every job: keys, status, errors, timings)
+  stability  stability.png, stability.csv             (deadrise x v0 x CFL sweeps)
   vtk        <run>/vtk/particles_NNNN.vtu + particles.pvd for ParaView (every completed run)
 Every kind also writes runs.csv and lists the jobs that did not complete.
 """
@@ -15,11 +16,11 @@ import argparse
 import sys
 from pathlib import Path
 
-from .figures import error_vs_time, front_figure, particles_figure, speedup, speedup_figure, \
-    velocity_figure
+from .figures import (error_vs_time, front_figure, particles_figure, speedup, speedup_figure,
+                      velocity_figure)
 from .sweep import failed_jobs, open_sweep
 
-KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "vtk")
+KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk")
 
 
 def _cell(v):
@@ -70,6 +71,19 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
         cols = [c for c in ("job", "n_particles", "dx", "wall_time_s", error) if c in table]
         table[cols].assign(order=order).to_csv(d / "error_vs_time.csv", index=False)
         written += [d / "error_vs_time.png", d / "error_vs_time.csv"]
+    elif kind == "stability":
+        from .. import theory
+        from .figures import stability_figure
+
+        stability_figure(table, d / "stability.png")
+        cols = [c for c in ("job", "deadrise", "v0", "cfl", "c0", "n_particles", "status",
+                            "status_message", "t_final", "p_max") if c in table]
+        st = table[cols].copy()
+        if {"v0", "deadrise"} <= set(st):
+            st["p_wagner"] = [theory.wagner_peak_pressure(v, b)
+                              for v, b in zip(st["v0"], st["deadrise"])]
+        st.to_csv(d / "stability.csv", index=False)
+        written += [d / "stability.png", d / "stability.csv"]
     elif kind == "vtk":
         from .vtk import export_vtk
 

@@ -192,3 +192,48 @@ def front_figure(run_dirs, out=None):
     ax.legend()
     ax.set_title("Dam break (column L x 2L): surge front")
     return _save(fig, out)
+
+
+# -- stability ------------------------------------------------------------------------------
+def _reason(message):
+    text = str(message or "")
+    return text.split(":")[0] if text and text != "nan" else ""
+
+
+def stability_figure(table, out=None):
+    """Stability map of a deadrise x impact speed (x CFL) sweep: completed or unstable (with
+    the criterion that stopped it), one panel per CFL; and the measured peak pressure of the
+    completed runs against Wagner's estimate rho v^2 pi^2 / (8 tan^2 beta)."""
+    cfls = sorted(table["cfl"].dropna().unique()) if "cfl" in table else [None]
+    fig, axes = plt.subplots(1, len(cfls) + 1, figsize=(4.6 * (len(cfls) + 1), 4.2),
+                             squeeze=False)
+    for ax, cfl in zip(axes[0], cfls):
+        sub = table if cfl is None else table[table["cfl"] == cfl]
+        for _, r in sub.iterrows():
+            ok = r["status"] == "completed"
+            ax.plot(r["deadrise"], r["v0"], "o" if ok else "X", ms=10,
+                    color="tab:green" if ok else "tab:red")
+            if not ok:
+                ax.annotate(_reason(r.get("status_message")), (r["deadrise"], r["v0"]),
+                            fontsize=6, xytext=(4, 4), textcoords="offset points")
+        ax.set_xlabel("deadrise (deg)")
+        ax.set_ylabel("impact speed v0 (m/s)")
+        ax.set_title(f"CFL {cfl:g}: green completed, red unstable" if cfl is not None else
+                     "green completed, red unstable")
+        ax.grid(alpha=0.3)
+    ax = axes[0, -1]
+    done = table[(table["status"] == "completed") & table["p_max"].notna()]
+    if len(done):
+        est = [theory.wagner_peak_pressure(v, b) for v, b in zip(done["v0"], done["deadrise"])]
+        ax.loglog(est, done["p_max"], "o")
+        lim = [min(est + list(done["p_max"])), max(est + list(done["p_max"]))]
+        ax.loglog(lim, lim, "k--", lw=1, label="measured = Wagner")
+        for e, (_, r) in zip(est, done.iterrows()):
+            ax.annotate(f"{r['deadrise']:g} deg, {r['v0']:g} m/s", (e, r["p_max"]), fontsize=6,
+                        xytext=(3, 3), textcoords="offset points")
+        ax.legend(fontsize=8)
+    ax.set_xlabel("Wagner peak pressure estimate (Pa)")
+    ax.set_ylabel("largest fluid pressure in the run (Pa)")
+    ax.set_title("Peak pressure (completed runs)")
+    ax.grid(alpha=0.3, which="both")
+    return _save(fig, out)
