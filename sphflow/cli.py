@@ -280,6 +280,8 @@ def _task(cfg):
     print(f"sphflow: {outcome.status}: wrote {out_dir}", file=sys.stderr)
     if outcome.status != "completed":
         (out_dir / "error.txt").write_text(f"status: {outcome.status}\nerror: {outcome.message}\n")
+        if outcome.status == "interrupted":  # a signal stops the whole sweep, not one job
+            sys.exit(outcome.exit_code)
         if multirun:
             raise RuntimeError(f"{outcome.status}: {outcome.message}")
         sys.exit(outcome.exit_code)

@@ -10,11 +10,25 @@ import pytest
 import xarray as xr
 
 
-def _start(cwd, *extra):
-    cmd = [sys.executable, "-m", "sphflow.cli", "scene=dam_break", "size=tiny", "t_end=20",
-           "output.dt=0.002", "output.progress=log", "hydra.run.dir=out", *extra]
-    return subprocess.Popen(cmd, cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True)
+@pytest.fixture
+def start(tmp_path):
+    """Start a long run in the background; whatever the test does, it is killed at the end."""
+    procs = []
+
+    def _start(*extra):
+        cmd = [sys.executable, "-m", "sphflow.cli", "scene=dam_break", "size=tiny",
+               "t_end=20", "output.dt=0.002", "output.progress=log", "hydra.run.dir=out",
+               *extra]
+        proc = subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        procs.append(proc)
+        return proc
+
+    yield _start
+    for proc in procs:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate(timeout=60)
 
 
 def _wait_for_snapshots(proc, out, count=2, timeout=180):
@@ -33,8 +47,8 @@ def _wait_for_snapshots(proc, out, count=2, timeout=180):
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_a_signal_stops_the_run_with_status_interrupted(tmp_path, sig):
-    proc = _start(tmp_path)
+def test_a_signal_stops_the_run_with_status_interrupted(tmp_path, start, sig):
+    proc = start()
     _wait_for_snapshots(proc, tmp_path / "out")
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=120)
@@ -47,8 +61,8 @@ def test_a_signal_stops_the_run_with_status_interrupted(tmp_path, sig):
             assert ds.sizes["time" if name == "particles.nc" else "t"] >= 2
 
 
-def test_sigkill_leaves_files_readable_up_to_the_last_flush(tmp_path):
-    proc = _start(tmp_path)
+def test_sigkill_leaves_files_readable_up_to_the_last_flush(tmp_path, start):
+    proc = start()
     _wait_for_snapshots(proc, tmp_path / "out", count=3)
     proc.kill()
     proc.communicate(timeout=60)
@@ -65,9 +79,14 @@ def test_two_sweeps_started_together_write_apart(tmp_path):
            "t_end=0.002,0.003"]
     procs = [subprocess.Popen(cmd, cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
              for _ in range(2)]
-    for p in procs:
-        p.communicate(timeout=300)
-        assert p.returncode == 0
+    try:
+        for p in procs:
+            p.communicate(timeout=300)
+            assert p.returncode == 0
+    finally:
+        for p in procs:
+            if p.poll() is None:
+                p.kill()
     files = sorted((tmp_path / "runs" / "multirun").glob("*/*/*/particles.nc"))
     assert len(files) == 4
     assert len({f.parent.parent for f in files}) == 2

@@ -10,7 +10,7 @@ hydra:
     params:
       scene.deadrise: 5,10,20,45
       scene.v0: 5.05,10,20
-      solver.cfl: 0.25,0.5
+      solver.cfl: 0.25,0.5,1.5
 size: tiny
 output:
   progress: "off"

@@ -196,8 +196,9 @@ def front_figure(run_dirs, out=None):
 
 # -- stability ------------------------------------------------------------------------------
 def _reason(message):
+    """The first word of the guard criterion (energy, density, NaN, particle, fluid, time)."""
     text = str(message or "")
-    return text.split(":")[0] if text and text != "nan" else ""
+    return text.split()[0] if text and text != "nan" else ""
 
 
 def stability_figure(table, out=None):

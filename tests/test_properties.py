@@ -1,0 +1,80 @@
+"""Property-based checks (hypothesis): config validation over random values, kernel identities
+over random distances, determinism over random thread counts."""
+
+import math
+
+import numba
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from sphflow.config import ConfigError, compose_config, validate
+from sphflow.core.kernels import CUBIC, SUPPORT, WENDLAND, kernel_f, kernel_w
+
+
+@numba.njit
+def _wf(kernel, r, ih):
+    return kernel_w(kernel, r, ih), kernel_f(kernel, r, ih)
+
+
+CFG = compose_config([])
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(key=st.sampled_from(["solver.cfl", "solver.h_dx", "solver.delta", "solver.alpha",
+                            "t_end", "scene.deadrise", "scene.mass", "guard.rho_band"]),
+       value=st.floats(allow_nan=True, allow_infinity=True, width=64))
+def test_validation_accepts_exactly_the_documented_ranges(key, value):
+    ranges = {"solver.cfl": (0, 4, True), "solver.h_dx": (1.0, 2.5, False),
+              "solver.delta": (0, 1, False), "solver.alpha": (0, 10, False),
+              "t_end": (0, math.inf, True), "scene.deadrise": (0, 90, True),
+              "scene.mass": (0, math.inf, True), "guard.rho_band": (0, 1, True)}
+    lo, hi, lo_open = ranges[key]
+    cfg = CFG.copy()
+    from omegaconf import OmegaConf
+
+    OmegaConf.update(cfg, key, value)
+    ok = math.isfinite(value) and (value > lo if lo_open else value >= lo) and value <= hi
+    if key == "scene.deadrise":
+        ok = ok and value < 90
+    try:
+        validate(cfg)
+        accepted = True
+    except ConfigError as err:
+        accepted = False
+        assert err.key == key and "\n" not in str(err)
+    assert accepted == ok
+
+
+@settings(max_examples=200, deadline=None)
+@given(kernel=st.sampled_from([WENDLAND, CUBIC]), q=st.floats(0.0, 3.0),
+       h=st.floats(1e-3, 10.0))
+def test_kernel_is_positive_decreasing_and_compact(kernel, q, h):
+    w, f = _wf(kernel, q * h, 1.0 / h)
+    if q >= SUPPORT:
+        assert w == 0.0 and f == 0.0
+    else:
+        assert w > 0.0 and f < 0.0
+        w2, _ = _wf(kernel, min(q + 0.01, SUPPORT) * h, 1.0 / h)
+        assert w2 <= w
+        # scaling: h^2 W(q h; h) depends on q alone
+        w1, _ = _wf(kernel, q, 1.0)
+        assert math.isclose(w * h * h, w1, rel_tol=1e-9, abs_tol=1e-12)
+
+
+@settings(max_examples=4, deadline=None)
+@given(threads=st.integers(1, numba.config.NUMBA_NUM_THREADS), seed=st.integers(0, 99))
+def test_rates_are_identical_for_any_thread_count(threads, seed):
+    from tests.core.test_strips import _block
+
+    out = []
+    for t in (1, threads):
+        numba.set_num_threads(t)
+        for parallel in ("gather", "strips"):
+            s = _block(parallel, seed=seed, n_side=20)
+            s.prepare()
+            s.step(s.next_dt())
+            out.append(s.f.copy())
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    np.testing.assert_array_equal(out[0], out[2])  # gather, 1 vs threads
+    np.testing.assert_array_equal(out[1], out[3])  # strips, 1 vs threads
