@@ -10,7 +10,6 @@ Numba fixes its thread pool at import, so the pool is sized here, before the fir
 the most threads any job of the command asks for.
 """
 
-import itertools
 import logging
 import os
 import sys

@@ -6,8 +6,6 @@ The loop never computes physics itself and never reads a config object: it takes
 """
 
 import logging
-import math
-import os
 import platform
 import signal
 import subprocess

@@ -2,7 +2,6 @@
 
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 import xarray as xr
 import yaml
@@ -89,4 +88,4 @@ def median_by(table, keys, value):
     return ok.groupby(list(keys), as_index=False)[value].median()
 
 
-__all__ = ["open_run", "open_sweep", "failed_jobs", "median_by", "np"]
+__all__ = ["open_run", "open_sweep", "failed_jobs", "median_by"]

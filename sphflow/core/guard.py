@@ -6,7 +6,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .fields import BODY, FLUID, KIND, P, RHO, U, V, X, X0, Y, Y0
+from .fields import FLUID, KIND, P, RHO, U, V, X, X0, Y, Y0
 
 NCHUNK = 256
 # criteria, in the order of the returned counts
@@ -99,5 +99,3 @@ def first_worst(counts, worst, badness, criterion):
     return total, int(worst[criterion, k])
 
 
-__all__ = ["scan", "inside_wedge", "first_worst", "NONFINITE", "DENSITY", "MOVE", "ESCAPE",
-           "BODY"]
