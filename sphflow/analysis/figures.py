@@ -153,8 +153,13 @@ def error_vs_time(table, error="error_velocity_rms", x="wall_time_s", out=None):
     order = None
     if len(ok):
         ax.loglog(ok[x], ok[error], "o")
+        # label each point by what the sweep varies: particles, sound speed or CFL
+        key = next((k for k in ("n_particles", "c0", "cfl") if k in ok and ok[k].nunique() > 1),
+                   "n_particles")
+        unit = {"n_particles": " particles", "c0": " m/s", "cfl": ""}[key]
         for _, r in ok.iterrows():
-            ax.annotate(f"{int(r['n_particles'])}", (r[x], r[error]), fontsize=7,
+            prefix = "CFL " if key == "cfl" else ("c0 = " if key == "c0" else "")
+            ax.annotate(f"{prefix}{r[key]:g}{unit}", (r[x], r[error]), fontsize=7,
                         textcoords="offset points", xytext=(3, 3))
         if ok["dx"].nunique() > 1:
             order = float(np.polyfit(np.log(ok["dx"]), np.log(ok[error]), 1)[0])
