@@ -78,9 +78,9 @@ def counting_sort(keys, cell_start, cursor, order):
 
 
 @nb.njit(parallel=True, cache=True)
-def reorder(order, f_src, f_dst, i_src, i_dst):
-    """Gather every float and integer field into sorted order (one pass over memory)."""
-    nf = f_src.shape[0]
+def reorder(order, f_src, f_dst, i_src, i_dst, nf):
+    """Gather the first ``nf`` float fields and every integer field into sorted order (one
+    pass over memory)."""
     ni = i_src.shape[0]
     for k in nb.prange(order.size):
         o = order[k]

@@ -5,9 +5,13 @@ cell sort; ``w`` (float64, NW x N) holds work fields recomputed every step (not 
 ``ik`` (int64, NI x N) holds integer fields (reordered).
 """
 
-# f: reordered float fields; X0..RHO0 hold the start-of-step state during a symplectic step
-X, Y, U, V, RHO, AX, AY, DRHO, M, X0, Y0, U0, V0, RHO0 = range(14)
+# f: float fields. The cell sort gathers rows [0, REORDER_STEP) at the start of a step and rows
+# [0, REORDER_HALF) at the half step; the others are rewritten before they are read (X0..RHO0
+# by the predictor, DRHO by every evaluation), so they need not follow the particles.
+X, Y, U, V, RHO, AX, AY, M, X0, Y0, U0, V0, RHO0, DRHO = range(14)
 NF = 14
+REORDER_STEP = 8  # X .. M: the state, and AX, AY (walls' and bodies' own accelerations)
+REORDER_HALF = 13  # plus X0 .. RHO0, the start-of-step copies the corrector needs
 # w: per-step work fields
 P, PR, VMAX_MU = range(3)  # pressure, p / rho^2, per-particle max |mu_ij| (viscous dt limit)
 NW = 3

@@ -12,7 +12,8 @@ import numpy as np
 
 from . import cells, integrate, rates, strips
 from .eos import tait_b
-from .fields import KIND, M, NF, NI, NW, P, PID, RHO, U, V, X, X0, Y, Y0
+from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
+                     X0, Y, Y0)
 from .kernels import SUPPORT
 
 PHASES = ("neighbours", "rates", "integration")
@@ -110,11 +111,12 @@ class Stepper:
                 p.kernel, self.use_delta, p.gx, p.gy, p.rho0)
 
     # -- phases -------------------------------------------------------------------------
-    def sort(self):
+    def sort(self, rows=REORDER_HALF):
+        """Counting-sort the particles by cell; the first ``rows`` float fields follow them."""
         g = self.grid
         cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
         cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
-        cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp)
+        cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
 
@@ -127,10 +129,10 @@ class Stepper:
         else:
             self._fluid_rates(*self._rate_args(), self._rows)
 
-    def evaluate(self):
+    def evaluate(self, rows=REORDER_HALF):
         """Neighbour sort and all rates at the current state (one force evaluation)."""
         t0 = time.perf_counter()
-        self.sort()
+        self.sort(rows)
         t1 = time.perf_counter()
         self.compute_rates()
         t2 = time.perf_counter()
@@ -157,7 +159,7 @@ class Stepper:
     def step(self, dt):
         """One symplectic step of size dt (two force evaluations: at the start of the step and
         at the half step); returns (vmax, amax, mumax, n_nonfinite) at the new state."""
-        self.evaluate()
+        self.evaluate(REORDER_STEP)
         t0 = time.perf_counter()
         integrate.predictor(self.f, self.ik, dt)
         if self.body is not None:

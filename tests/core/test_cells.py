@@ -59,7 +59,11 @@ def test_reorder_gathers_every_field():
     f = rng.uniform(size=(NF, 50))
     ik = rng.integers(0, 9, size=(NI, 50))
     order = rng.permutation(50)
-    f2, ik2 = np.empty_like(f), np.empty_like(ik)
-    reorder(order, f, f2, ik, ik2)
+    f2, ik2 = np.zeros_like(f), np.empty_like(ik)
+    reorder(order, f, f2, ik, ik2, NF)
     np.testing.assert_array_equal(f2, f[:, order])
     np.testing.assert_array_equal(ik2, ik[:, order])
+    f3 = np.zeros_like(f)
+    reorder(order, f, f3, ik, ik2, 3)  # only the first three float fields
+    np.testing.assert_array_equal(f3[:3], f[:3, order])
+    assert not f3[3:].any()
