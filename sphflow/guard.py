@@ -78,14 +78,14 @@ class Guard:
         """Total energy against its start (where nothing drives the flow)."""
         if not self.checks_energy:
             return None
-        e = totals["kinetic_energy"] + totals["potential_energy"] + totals["internal_energy"]
+        ke = totals["kinetic_energy"]
+        e = ke + totals["potential_energy"] + totals["internal_energy"]
         body = self.st.body
         if body is not None:
             x, y, th, u, v, om = body.state
-            e += 0.5 * body.mass * (u * u + v * v) + 0.5 * body.inertia * om * om
-            e += body.mass * self.g * y
-        ke = totals["kinetic_energy"] + (0.0 if body is None else
-                                         0.5 * body.mass * (body.state[3] ** 2 + body.state[4] ** 2))
+            body_ke = 0.5 * body.mass * (u * u + v * v)
+            ke += body_ke
+            e += body_ke + 0.5 * body.inertia * om * om + body.mass * self.g * y
         if self.e0 is None:
             self.e0 = e
             self.pe_scale = abs(e - ke)

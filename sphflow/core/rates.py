@@ -166,28 +166,25 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
 
 @nb.njit(parallel=True, cache=True)
 def step_limits(f, w, ik, scratch):
-    """Largest fluid speed, acceleration and viscous |mu| (for the time step), and the number
-    of fluid particles with a non-finite value. ``scratch`` is (4, NCHUNK); fixed chunks make
-    the reduction independent of the thread count."""
+    """Largest fluid speed, acceleration and viscous |mu| (for the time step), skipping
+    non-finite values (the stability guard reports those). ``scratch`` is (3, NCHUNK); fixed
+    chunks make the reduction independent of the thread count."""
     n = f.shape[1]
     kind = ik[KIND]
     cv = scratch[0]
     ca = scratch[1]
     cm = scratch[2]
-    bad = scratch[3]
     size = (n + NCHUNK - 1) // NCHUNK
     for c in nb.prange(NCHUNK):
         vmax = 0.0
         amax = 0.0
         mmax = 0.0
-        nbad = 0
         for i in range(c * size, min((c + 1) * size, n)):
             if kind[i] != FLUID:
                 continue
             s2 = f[U, i] ** 2 + f[V, i] ** 2
             a2 = f[AX, i] ** 2 + f[AY, i] ** 2
             if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(f[RHO, i])):
-                nbad += 1
                 continue
             vmax = max(vmax, s2)
             amax = max(amax, a2)
@@ -195,8 +192,7 @@ def step_limits(f, w, ik, scratch):
         cv[c] = vmax
         ca[c] = amax
         cm[c] = mmax
-        bad[c] = nbad
-    return math.sqrt(cv.max()), math.sqrt(ca.max()), cm.max(), int(bad.sum())
+    return math.sqrt(cv.max()), math.sqrt(ca.max()), cm.max()
 
 
 @nb.njit(parallel=True, cache=True)
