@@ -79,19 +79,19 @@ class Stepper:
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
-        self.scratch = np.zeros((4, rates.NCHUNK))
+        self.scratch = np.zeros((3, rates.NCHUNK))
         self.timers = dict.fromkeys(PHASES + (("body",) if body is not None else ()), 0.0)
         self.use_delta = params.delta > 0.0
-        self.limits = (0.0, 0.0, 0.0, 0)
+        self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
-        if params.parallel == "strips":
-            self._rows = strips.strip_rows(params.strip_factor)
-            self._fluid_rates = specialise(strips.fluid_rates_strips,
-                                           self._rate_args() + (self._rows,), (13, 14))
+        if params.parallel == "strips":  # the strips loop also takes the rows per strip
+            self._rate_extra = (strips.strip_rows(params.strip_factor),)
+            kernel = strips.fluid_rates_strips
         else:
-            self._rows = None
-            self._fluid_rates = specialise(rates.fluid_rates, self._rate_args(), (13, 14))
+            self._rate_extra = ()
+            kernel = rates.fluid_rates
+        self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra, (13, 14))
         self.body = body
         if body is not None:
             body.bind(self)
@@ -124,10 +124,7 @@ class Stepper:
         p = self.params
         rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b)
         self._wall_pressure(*self._wall_args())
-        if self._rows is None:
-            self._fluid_rates(*self._rate_args())
-        else:
-            self._fluid_rates(*self._rate_args(), self._rows)
+        self._fluid_rates(*self._rate_args(), *self._rate_extra)
 
     def evaluate(self, rows=REORDER_HALF):
         """Neighbour sort and all rates at the current state (one force evaluation)."""
@@ -150,7 +147,7 @@ class Stepper:
     def next_dt(self):
         """dt = CFL min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|)) from the last evaluation."""
         p = self.params
-        vmax, amax, mumax, _ = self.limits
+        vmax, amax, mumax = self.limits
         dt = p.h / (p.c0 + max(vmax, mumax))
         if amax > 0.0:
             dt = min(dt, np.sqrt(p.h / amax))
@@ -158,7 +155,7 @@ class Stepper:
 
     def step(self, dt):
         """One symplectic step of size dt (two force evaluations: at the start of the step and
-        at the half step); returns (vmax, amax, mumax, n_nonfinite) at the new state."""
+        at the half step); returns (vmax, amax, mumax) at the new state."""
         self.evaluate(REORDER_STEP)
         t0 = time.perf_counter()
         integrate.predictor(self.f, self.ik, dt)
