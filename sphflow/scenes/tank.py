@@ -34,7 +34,8 @@ class TankScene:
         return sum(b.count for b in self.blocks(dx, layers))
 
     def spacing(self, target, layers):
-        """Particle spacing giving ``target`` particles in all (fluid, walls) within 2%."""
+        """Particle spacing giving ``target`` particles in all (fluid, walls and whatever the
+        subclass's ``count`` adds) within 2%."""
         dx1 = min(self.width, self.wall_height) / 40.0
         area = self.count(dx1, layers) * dx1 * dx1
         return spacing_for_count(lambda d: self.count(d, layers), target, area)

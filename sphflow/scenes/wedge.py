@@ -17,7 +17,7 @@ from .. import theory
 from ..core.body import RigidBody
 from ..core.fields import BODY
 from ..reference import load_reference
-from .base import Particles, spacing_for_count
+from .base import Particles
 from .tank import TankScene, free_fall_speed, water
 
 YETTOU = "wedge_yettou2006_25deg_velocity"
@@ -95,11 +95,6 @@ class Wedge(TankScene):
     def count(self, dx, layers):
         return super().count(dx, layers) + self.body_offsets(dx, layers)[0].size
 
-    def spacing(self, target, layers):
-        dx1 = min(self.width, self.wall_height) / 40.0
-        area = self.count(dx1, layers) * dx1 * dx1
-        return spacing_for_count(lambda d: self.count(d, layers), target, area)
-
     def box(self, dx, layers):
         x0, y0, x1, y1 = super().box(dx, layers)
         top = self.keel(dx)[1] + self.height + layers * dx
@@ -116,7 +111,7 @@ class Wedge(TankScene):
         return self.mass * (2 * side ** 2 + self.breadth ** 2) / 36.0
 
     def particles(self, dx, layers, rho0, b, gravity):
-        tank = super().particles(dx, layers, rho0, b, gravity)
+        tank = super().particles(dx, layers, rho0, b, gravity)  # spacing() counts the body too
         lx, ly, ds = self.body_offsets(dx, layers)
         xk, yk = self.keel(dx)
         yc = self.centroid_offset()
