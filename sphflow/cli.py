@@ -137,9 +137,9 @@ def check_overrides(overrides, multirun):
         raise UsageError(_explain(err, parsed)) from None
     try:
         spec = validate(cfg)
-        from .run import build, check_times
+        from .run import check_times, plan
 
-        scene, _, params = build(spec)
+        scene, _, _, params = plan(spec)
         check_times(spec, scene, params)
     except ConfigError as err:
         raise UsageError(str(err)) from None
@@ -248,6 +248,11 @@ def _register_resolvers():
         OmegaConf.register_new_resolver("sphflow_dir", claim_dir)
 
 
+def _write_error(out_dir, status, message):
+    """``error.txt`` of a job that did not complete (read by ``sphflow.analysis.open_sweep``)."""
+    (out_dir / "error.txt").write_text(f"status: {status}\nerror: {message}\n")
+
+
 def _task(cfg):
     """Hydra task: one run into Hydra's output directory."""
     from hydra.core.hydra_config import HydraConfig
@@ -263,7 +268,7 @@ def _task(cfg):
         _check_thread_budget(hc, spec.threads)
         outcome = run(spec, out_dir)  # checks times and sizes before it writes anything
     except ConfigError as err:
-        (out_dir / "error.txt").write_text(f"status: failed\nerror: {err}\n")
+        _write_error(out_dir, "failed", err)
         log.error("job %s failed: %s", hc.job.num if multirun else "", err)
         if multirun:
             raise
@@ -278,7 +283,7 @@ def _task(cfg):
         sys.exit(1)
     print(f"sphflow: {outcome.status}: wrote {out_dir}", file=sys.stderr)
     if outcome.status != "completed":
-        (out_dir / "error.txt").write_text(f"status: {outcome.status}\nerror: {outcome.message}\n")
+        _write_error(out_dir, outcome.status, outcome.message)
         if outcome.status == "interrupted":  # a signal stops the whole sweep, not one job
             sys.exit(outcome.exit_code)
         if multirun:

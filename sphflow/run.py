@@ -101,11 +101,13 @@ class Progress:
             self.bar.close()
 
 
-def build(spec: RunSpec):
-    """Scene, particles and numerical parameters of a run (no compilation)."""
+def plan(spec: RunSpec):
+    """Scene, particle spacing, wall layers and numerical parameters of a run (no particles,
+    no compilation): enough to check a run before anything is laid out or written."""
     from .core.kernels import KERNELS
     from .core.step import Params
     from .scenes import make_scene
+
     scene = make_scene(spec.scene, **spec.scene_params)
     layers = wall_layers(spec.h_dx)
     try:
@@ -118,6 +120,12 @@ def build(spec: RunSpec):
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0, gy=-g,
                     cfl=spec.cfl, parallel=spec.parallel, strip_factor=spec.strip_factor)
+    return scene, dx, layers, params
+
+
+def build(spec: RunSpec):
+    """Scene, particles and numerical parameters of a run (no compilation)."""
+    scene, dx, layers, params = plan(spec)
     particles = scene.particles(dx, layers, spec.rho0, params.b, spec.gravity)
     return scene, particles, params
 
