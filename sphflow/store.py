@@ -159,11 +159,12 @@ class SeriesWriter:
             self.ds.close()
 
 
-def open_particles(run_dir):
-    """``particles.nc`` of a run directory as an xarray Dataset."""
-    return xr.open_dataset(Path(run_dir) / "particles.nc")
+def open_particles(run_dir, chunks=None):
+    """``particles.nc`` of a run directory as an xarray Dataset (``chunks`` as for
+    ``xarray.open_dataset``; {} gives lazy dask arrays where dask is installed)."""
+    return xr.open_dataset(Path(run_dir) / "particles.nc", chunks=chunks)
 
 
-def open_series(run_dir):
+def open_series(run_dir, chunks=None):
     """``series.nc`` of a run directory as an xarray Dataset."""
-    return xr.open_dataset(Path(run_dir) / "series.nc")
+    return xr.open_dataset(Path(run_dir) / "series.nc", chunks=chunks)

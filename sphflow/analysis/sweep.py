@@ -6,6 +6,8 @@ import pandas as pd
 import xarray as xr
 import yaml
 
+from ..store import open_particles, open_series
+
 SUMMARY_ATTRS = ("scene", "status", "status_message", "n_particles", "n_fluid", "threads",
                  "size", "dx", "h", "c0", "cfl", "kernel", "delta", "alpha", "parallel",
                  "deadrise", "v0", "steps", "wall_time_s", "compile_time_s",
@@ -16,9 +18,7 @@ SUMMARY_ATTRS = ("scene", "status", "status_message", "n_particles", "n_fluid", 
 def open_run(run_dir, chunks=None):
     """(particles, series) Datasets of a run directory, opened lazily (``chunks`` as for
     ``xarray.open_dataset``; {} gives dask arrays where dask is installed)."""
-    run_dir = Path(run_dir)
-    return (xr.open_dataset(run_dir / "particles.nc", chunks=chunks),
-            xr.open_dataset(run_dir / "series.nc", chunks=chunks))
+    return open_particles(run_dir, chunks), open_series(run_dir, chunks)
 
 
 def _overrides(job_dir):
