@@ -51,7 +51,7 @@ def test_validation_accepts_exactly_the_documented_ranges(key, value):
        h=st.floats(1e-3, 10.0))
 def test_kernel_is_positive_decreasing_and_compact(kernel, q, h):
     w, f = _wf(kernel, q * h, 1.0 / h)
-    if q >= SUPPORT:
+    if (q * h) * (1.0 / h) >= SUPPORT:  # the q the kernel sees, after rounding
         assert w == 0.0 and f == 0.0
     else:
         assert w > 0.0 and f < 0.0
