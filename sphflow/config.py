@@ -63,6 +63,7 @@ class SolverConf:
     rho0: float = 1000.0
     parallel: str = "gather"  # gather (each particle sums its neighbours) | strips (the paper's)
     strip_factor: float = 1.5  # strips of height H > 2 s h
+    tensile: float = 0.0  # artificial stress eps under negative pressure (Monaghan 2000); 0 = off
 
 
 @dataclass
@@ -217,6 +218,7 @@ class RunSpec:
     strip_factor: float
     guard: dict
     config_yaml: str
+    tensile: float = 0.0
 
 
 def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
@@ -309,6 +311,8 @@ def validate(cfg) -> RunSpec:
     parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
     strip_factor = _number("solver.strip_factor", s.strip_factor, "a number from 1 to 8", 1.0,
                            8.0)
+    tensile = _number("solver.tensile", s.tensile, "a number from 0 to 1 (0: off; 0.2 is "
+                      "Monaghan's)", 0.0, 1.0)
     gd = cfg.guard
     guard = {
         "rho_band": _number("guard.rho_band", gd.rho_band, "a number in (0, 1)", 0.0, 1.0,
@@ -324,6 +328,6 @@ def validate(cfg) -> RunSpec:
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
-        strip_factor=strip_factor, guard=guard,
+        strip_factor=strip_factor, tensile=tensile, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
     )

@@ -119,7 +119,8 @@ def plan(spec: RunSpec):
     c0 = spec.c0 if spec.c0 is not None else spec.c0_factor * scene.v_ref()
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0, gy=-g,
-                    cfl=spec.cfl, parallel=spec.parallel, strip_factor=spec.strip_factor)
+                    cfl=spec.cfl, parallel=spec.parallel, strip_factor=spec.strip_factor,
+                    tensile=spec.tensile, dx=dx)
     return scene, dx, layers, params
 
 
@@ -250,6 +251,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         "kernel": spec.kernel,
         "alpha": params.alpha,
         "delta": params.delta,
+        "tensile": params.tensile,
         "cfl": params.cfl,
         "parallel": params.parallel,
         "strip_factor": params.strip_factor,
@@ -282,6 +284,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         t_output += time.perf_counter() - t0
 
     status, message = "completed", ""
+    late_error = None
     t = 0.0
     steps = 0
     previous = _install_signal_handlers()
@@ -324,6 +327,11 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     except (Interrupted, KeyboardInterrupt) as err:
         status = "interrupted"
         message = f"stopped by {err or 'SIGINT'} at step {steps}, t = {t:.6g} s"
+    except OSError as err:  # the output (e.g. a full disk): recorded where it fits, re-raised
+        status = "failed"
+        message = (f"cannot write the output: {err.strerror or err} (at step {steps}, "
+                   f"t = {t:.6g} s)")
+        raise
     except Exception as err:  # noqa: BLE001 - recorded in the files, then re-raised
         status = "failed"
         message = f"{type(err).__name__}: {err}"
@@ -343,6 +351,12 @@ def run(spec: RunSpec, out_dir) -> Outcome:
             if status == "completed":
                 final.update(scene.score(series, stepper.snapshot(), stepper.kind(), dx,
                                          params.rho0, g))
+        except OSError as err:  # no room for the last snapshot or samples: not completed
+            if status != "failed":
+                status = "failed"
+                message = f"cannot write the output: {err.strerror or err}"
+                late_error = err
+            log.error("could not finish the output: %s", err.strerror or err)
         except Exception as err:  # noqa: BLE001 - never lose the files over a late error
             log.error("could not finish the output: %s", err)
         loop = max(wall - t_output, 1e-12)
@@ -363,8 +377,14 @@ def run(spec: RunSpec, out_dir) -> Outcome:
             **{f"guard_{k}": v for k, v in spec.guard.items()},
         })
         for writer in (pw, sw):
-            writer.set_attrs(final)
-            writer.close()
+            try:
+                writer.set_attrs(final)
+                writer.close()
+            except OSError as err:
+                log.error("could not close %s: %s", writer.path.name, err.strerror or err)
+                late_error = late_error or err
+    if late_error is not None:
+        raise late_error
     if status == "completed":
         log.info("completed %d steps to t = %.5g s in %.2f s (%.3g particle-steps/s)", steps,
                  t, loop, parts.n * steps / loop)

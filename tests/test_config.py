@@ -40,6 +40,8 @@ def test_scene_names_come_from_conf():
     ("solver.kernel=gauss", "solver.kernel"),
     ("solver.h_dx=0.5", "solver.h_dx"),
     ("solver.delta=-0.1", "solver.delta"),
+    ("solver.tensile=-0.2", "solver.tensile"),
+    ("solver.tensile=2", "solver.tensile"),
     ("solver.c0=-3", "solver.c0"),
     ("output.progress=loud", "output.progress"),
     ("output.series_stride=0", "output.series_stride"),

@@ -9,8 +9,8 @@ import yaml
 from ..store import open_particles, open_series
 
 SUMMARY_ATTRS = ("scene", "status", "status_message", "n_particles", "n_fluid", "threads",
-                 "size", "dx", "h", "c0", "cfl", "kernel", "delta", "alpha", "parallel",
-                 "deadrise", "v0", "steps", "wall_time_s", "compile_time_s",
+                 "size", "dx", "h", "c0", "cfl", "kernel", "delta", "tensile", "alpha",
+                 "parallel", "deadrise", "v0", "steps", "wall_time_s", "compile_time_s",
                  "particle_steps_per_s", "particle_evaluations_per_s", "p_max", "t_final",
                  "t_end")
 

@@ -14,7 +14,7 @@ import numba as nb
 import numpy as np
 
 from .cells import cell_of, row_span
-from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, U, V, X, Y
+from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, TR, U, V, X, Y
 from .kernels import SUPPORT
 from .rates import pair_terms
 
@@ -44,9 +44,11 @@ def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alp
 
 
 @nb.njit(parallel=True, cache=True)
-def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, kernel, out):
+def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, kernel, tensile,
+                inv_wdx, out):
     """Fluid force on every body particle into out[0] (x) and out[1] (y); zero elsewhere."""
     kernel = nb.literally(kernel)
+    tensile = nb.literally(tensile)
     x = f[X]
     y = f[Y]
     u = f[U]
@@ -55,6 +57,7 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
     m = f[M]
     kind = ik[KIND]
     pr = w[PR]
+    tr = w[TR]
     inv_h = 1.0 / h
     supp2 = (SUPPORT * h) ** 2
     eta2 = 0.01 * h * h
@@ -79,8 +82,9 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
                 r2 = dx * dx + dy * dy
                 if r2 >= supp2:
                     continue
-                fij, _, coef, _ = pair_terms(kernel, r2, dx, dy, u[i] - u[j], v[i] - v[j],
-                                             pr[i], pr[j], rho[i], rho[j], inv_h, eta2, visc, h)
+                fij, _, coef, _ = pair_terms(kernel, tensile, r2, dx, dy, u[i] - u[j],
+                                             v[i] - v[j], pr[i], pr[j], rho[i], rho[j], tr[i],
+                                             tr[j], inv_h, inv_wdx, eta2, visc, h)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
         out[0, i] = m[i] * fx
@@ -139,13 +143,13 @@ class RigidBody:
         from .step import specialise
 
         self.out = np.zeros((2, stepper.n))
-        self._forces = specialise(body_forces, self._force_args(stepper), (12,))
+        self._forces = specialise(body_forces, self._force_args(stepper), (12, 13))
         self.place(stepper)
 
     def _force_args(self, stepper):
         p = stepper.params
         return (stepper.f, stepper.w, stepper.ik, *stepper._grid_args(), p.h, p.c0, p.alpha,
-                p.kernel, self.out)
+                p.kernel, stepper.use_tensile, stepper.inv_wdx, self.out)
 
     # dynamics --------------------------------------------------------------------------
     def evaluate(self, stepper):

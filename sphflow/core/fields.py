@@ -13,8 +13,9 @@ NF = 14
 REORDER_STEP = 8  # X .. M: the state, and AX, AY (walls' and bodies' own accelerations)
 REORDER_HALF = 13  # plus X0 .. RHO0, the start-of-step copies the corrector needs
 # w: per-step work fields
-P, PR, VMAX_MU = range(3)  # pressure, p / rho^2, per-particle max |mu_ij| (viscous dt limit)
-NW = 3
+# pressure, p / rho^2, per-particle max |mu_ij| (viscous dt limit), artificial stress R / rho^2
+P, PR, VMAX_MU, TR = range(4)
+NW = 4
 # ik: reordered integer fields
 KIND, PID = range(2)
 NI = 2

@@ -14,8 +14,13 @@ Walls and bodies (kind != 0) carry the pressure of Adami, Hu & Adams (2012), eq.
   p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
 with a_w the wall particle's own acceleration (zero for a fixed tank), and the density that the
 Tait law gives for p_w. Negative wall pressures are clipped to zero so walls never pull fluid.
+Tensile correction (artificial stress of Monaghan 2000, in the scalar form for fluids of Gray,
+Monaghan & Swift 2001), optional: where a particle's pressure is negative it adds
+  (R_i + R_j) (W_ij / W(dx))^4  to the momentum coefficient,  R_i = eps |p_i| / rho_i^2 (p_i < 0),
+a short-range repulsion that stops particles pairing and clumping under tension (free surface,
+jets, the wake of a decelerating body). R is zero for walls and bodies.
 
-The kernel id and the density-diffusion switch are compile-time literals (``numba.literally``):
+The kernel id and the density-diffusion and tensile-correction switches are compile-time literals (``numba.literally``):
 each combination is compiled (and cached) once, and what a scene does not use is not in its loop.
 Every sum runs over the neighbours in the fixed sorted order, so results do not depend on the
 number of threads.
@@ -26,19 +31,28 @@ import math
 import numba as nb
 from .cells import cell_of, row_span
 from .eos import density, pressure
-from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, U, V, VMAX_MU, X, Y
+from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
 
 NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
 
 
 @nb.njit(inline="always", cache=True)
-def pair_terms(kernel, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, inv_h, eta2, visc, h):
+def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, inv_h,
+               inv_wdx, eta2, visc, h):
     """The shared terms of one pair within the support: the gradient factor f_ij, v_ij . x_ij,
-    the momentum coefficient p_i/rho_i^2 + p_j/rho_j^2 + Pi_ij and mu_ij (0 if receding)."""
-    fij = kernel_f(kernel, math.sqrt(r2), inv_h)
+    the momentum coefficient p_i/rho_i^2 + p_j/rho_j^2 [+ (R_i + R_j) f^4] + Pi_ij and mu_ij
+    (0 if receding). ``tensile`` is a literal: without it the kernel value is never computed."""
+    r = math.sqrt(r2)
+    fij = kernel_f(kernel, r, inv_h)
     vdotr = du * dx + dv * dy
     coef = pri + prj
+    if tensile:
+        rsum = tri + trj
+        if rsum > 0.0:
+            ratio = kernel_w(kernel, r, inv_h) * inv_wdx
+            ratio *= ratio
+            coef += rsum * ratio * ratio
     mu = 0.0
     if vdotr < 0.0:
         q = vdotr / (r2 + eta2)  # mu_ij / h
@@ -48,15 +62,21 @@ def pair_terms(kernel, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, inv_h, eta2, vi
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_pressure(f, w, ik, rho0, b):
-    """Pressure and p/rho^2 of every fluid particle, once per step."""
+def fluid_pressure(f, w, ik, rho0, b, eps):
+    """Pressure, p/rho^2 and the artificial stress R = eps max(-p, 0)/rho^2 of every fluid
+    particle, once per step; R = 0 on walls and bodies (``w`` is not reordered with the
+    particles, so every slot is rewritten)."""
     rho = f[RHO]
     kind = ik[KIND]
     for i in nb.prange(rho.size):
         if kind[i] == FLUID:
             p = pressure(rho[i], rho0, b)
+            pr = p / (rho[i] * rho[i])
             w[P, i] = p
-            w[PR, i] = p / (rho[i] * rho[i])
+            w[PR, i] = pr
+            w[TR, i] = -eps * pr if p < 0.0 else 0.0
+        else:
+            w[TR, i] = 0.0
 
 
 @nb.njit(parallel=True, cache=True)
@@ -105,10 +125,11 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                kernel, use_delta, gx, gy, rho0):
+                kernel, use_delta, tensile, inv_wdx, gx, gy, rho0):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
+    tensile = nb.literally(tensile)
     x = f[X]
     y = f[Y]
     u = f[U]
@@ -117,6 +138,7 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
     m = f[M]
     kind = ik[KIND]
     pr = w[PR]
+    tr = w[TR]
     inv_h = 1.0 / h
     supp2 = (SUPPORT * h) ** 2
     eta2 = 0.01 * h * h
@@ -132,6 +154,7 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
         vi = v[i]
         rhoi = rho[i]
         pri = pr[i]
+        tri = tr[i]
         cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
         ax = 0.0
         ay = 0.0
@@ -145,8 +168,9 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
                 r2 = dx * dx + dy * dy
                 if r2 >= supp2:
                     continue
-                fij, vdotr, coef, mu = pair_terms(kernel, r2, dx, dy, ui - u[j], vi - v[j], pri,
-                                                  pr[j], rhoi, rho[j], inv_h, eta2, visc, h)
+                fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - u[j],
+                                                  vi - v[j], pri, pr[j], rhoi, rho[j], tri,
+                                                  tr[j], inv_h, inv_wdx, eta2, visc, h)
                 mj = m[j]
                 mf = mj * fij
                 dr += mf * vdotr

@@ -14,7 +14,7 @@ from . import cells, integrate, rates, strips
 from .eos import tait_b
 from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
                      X0, Y, Y0)
-from .kernels import SUPPORT
+from .kernels import SUPPORT, WENDLAND, cubic_w, wendland_w
 
 PHASES = ("neighbours", "rates", "integration")
 
@@ -48,6 +48,8 @@ class Params:
     cfl: float = 0.25
     parallel: str = "gather"  # gather | strips
     strip_factor: float = 1.5
+    tensile: float = 0.0  # artificial stress coefficient eps (Monaghan 2000); 0 = off
+    dx: float = 0.0  # particle spacing (the tensile correction's W(dx)); needed when tensile > 0
 
     @property
     def b(self):
@@ -82,6 +84,14 @@ class Stepper:
         self.scratch = np.zeros((3, rates.NCHUNK))
         self.timers = dict.fromkeys(PHASES + (("body",) if body is not None else ()), 0.0)
         self.use_delta = params.delta > 0.0
+        self.use_tensile = params.tensile > 0.0
+        self.inv_wdx = 0.0
+        if self.use_tensile:
+            if params.dx <= 0.0:
+                raise ValueError("Params.dx (the particle spacing) is needed for the tensile "
+                                 "correction")
+            w_dx = (wendland_w if params.kernel == WENDLAND else cubic_w)(params.dx, 1.0 / params.h)
+            self.inv_wdx = 1.0 / w_dx
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
@@ -91,7 +101,8 @@ class Stepper:
         else:
             self._rate_extra = ()
             kernel = rates.fluid_rates
-        self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra, (13, 14))
+        self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra,
+                                       (13, 14, 15))
         self.body = body
         if body is not None:
             body.bind(self)
@@ -108,7 +119,7 @@ class Stepper:
     def _rate_args(self):
         p = self.params
         return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.c0, p.alpha, p.delta,
-                p.kernel, self.use_delta, p.gx, p.gy, p.rho0)
+                p.kernel, self.use_delta, self.use_tensile, self.inv_wdx, p.gx, p.gy, p.rho0)
 
     # -- phases -------------------------------------------------------------------------
     def sort(self, rows=REORDER_HALF):
@@ -122,7 +133,7 @@ class Stepper:
 
     def compute_rates(self):
         p = self.params
-        rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b)
+        rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b, p.tensile)
         self._wall_pressure(*self._wall_args())
         self._fluid_rates(*self._rate_args(), *self._rate_extra)
 

@@ -19,7 +19,7 @@ import math
 import numba as nb
 
 from .cells import row_span
-from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, U, V, VMAX_MU, X, Y
+from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
 from .rates import pair_terms
 
@@ -30,8 +30,8 @@ def strip_rows(strip_factor):
 
 
 @nb.njit(inline="always", cache=True)
-def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2, visc, diff,
-          hydro, h, kernel, use_delta):
+def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx, supp2, eta2,
+          visc, diff, hydro, h, kernel, use_delta, tensile):
     x = f[X]
     y = f[Y]
     kj = kind[j]
@@ -43,8 +43,9 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2, v
     if r2 >= supp2:
         return
     rhoj = f[RHO, j]
-    fij, vdotr, coef, mu = pair_terms(kernel, r2, dx, dy, ui - f[U, j], vi - f[V, j], pri,
-                                      w[PR, j], rhoi, rhoj, inv_h, eta2, visc, h)
+    fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - f[U, j], vi - f[V, j],
+                                      pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], inv_h, inv_wdx,
+                                      eta2, visc, h)
     mi = f[M, i]
     mj = f[M, j]
     gx = coef * fij * dx
@@ -72,8 +73,8 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2, v
 
 
 @nb.njit(inline="always", cache=True)
-def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, supp2, eta2, visc, diff, hydro, h,
-           kernel, use_delta):
+def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, inv_wdx, supp2, eta2, visc, diff,
+           hydro, h, kernel, use_delta, tensile):
     kind = ik[KIND]
     for cy in range(s * rows, min((s + 1) * rows, ncy)):
         row = cy * ncx
@@ -88,14 +89,16 @@ def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, supp2, eta2, visc, di
                 vi = f[V, i]
                 rhoi = f[RHO, i]
                 pri = w[PR, i]
+                tri = w[TR, i]
                 for j in range(i + 1, right_end):
-                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2, eta2,
-                          visc, diff, hydro, h, kernel, use_delta)
+                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx,
+                          supp2, eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
                 if cy + 1 < ncy:
                     j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
                     for j in range(j0, j1):
-                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, ki, inv_h, supp2,
-                              eta2, visc, diff, hydro, h, kernel, use_delta)
+                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h,
+                              inv_wdx, supp2, eta2, visc, diff, hydro, h, kernel, use_delta,
+                              tensile)
 
 
 @nb.njit(cache=True)
@@ -116,11 +119,12 @@ def _spread(count):
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                       kernel, use_delta, gx, gy, rho0, rows):
+                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
     strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows``)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
+    tensile = nb.literally(tensile)
     n = f.shape[1]
     kind = ik[KIND]
     for i in nb.prange(n):
@@ -142,8 +146,8 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
         stride = _spread(count)
         for k in nb.prange(count):
             s = (k * stride) % count
-            _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, supp2, eta2,
-                   visc, diff, hydro, h, kernel, use_delta)
+            _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, inv_wdx, supp2,
+                   eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
     for i in nb.prange(n):
         if kind[i] == FLUID:
             f[AX, i] += gx

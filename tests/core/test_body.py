@@ -8,7 +8,7 @@ from sphflow.core.fields import AX, AY, BODY, M, U, V, X, Y
 from sphflow.core.step import Params, Stepper
 
 
-def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0):
+def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0, tensile=0.0, rho_low=0.0):
     """A jittered fluid block with a small square body just above it."""
     rng = np.random.default_rng(2)
     dx = 0.01
@@ -22,17 +22,18 @@ def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0):
     y = np.concatenate([y, by.ravel()])
     kind = np.concatenate([np.zeros(first, np.int8), np.full(lx.size, BODY, np.int8)])
     n = x.size
-    rho = 1000.0 * (1 + rng.uniform(0, 0.01, n))
+    rho = 1000.0 * (1 + rng.uniform(-rho_low, 0.01, n))
     u, v = rng.normal(0, 0.2, n), rng.normal(0, 0.2, n)
     body = RigidBody(first, lx, ly, 2.0, 1e-3, bx.mean(), by.mean(), 0.0, v_body, dof, -gy)
-    params = Params(h=1.3 * dx, c0=20.0, gy=gy)
+    params = Params(h=1.3 * dx, c0=20.0, gy=gy, tensile=tensile, dx=dx)
     st = Stepper(x, y, u, v, rho, rho * dx * dx, kind, (-0.05, -0.05, 0.2, 0.25), params,
                  body=body)
     return st, body
 
 
-def test_force_on_the_body_is_the_reaction_of_the_force_on_the_fluid():
-    st, body = _scene()
+@pytest.mark.parametrize("tensile, rho_low", [(0.0, 0.0), (0.2, 0.01)])
+def test_force_on_the_body_is_the_reaction_of_the_force_on_the_fluid(tensile, rho_low):
+    st, body = _scene(tensile=tensile, rho_low=rho_low)
     st.prepare()
     fluid = st.ik[0] == 0
     m = st.f[M][fluid]

@@ -2,11 +2,11 @@ import numba
 import numpy as np
 import pytest
 
-from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, P, RHO, U, V, WALL, X, Y
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, WALL, X, Y
 from sphflow.core.step import Params, Stepper
 
 
-def _cloud(n_side=14, seed=0, walls=False, delta=0.0, gy=0.0, kernel=1):
+def _cloud(n_side=14, seed=0, walls=False, delta=0.0, gy=0.0, kernel=1, tensile=0.0):
     """A jittered block of fluid with random velocities and densities (and optionally walls)."""
     rng = np.random.default_rng(seed)
     dx = 0.01
@@ -25,15 +25,17 @@ def _cloud(n_side=14, seed=0, walls=False, delta=0.0, gy=0.0, kernel=1):
     u[kind != FLUID] = 0.0
     v[kind != FLUID] = 0.0
     rho = 1000.0 * (1 + rng.uniform(-0.01, 0.01, n))
-    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=delta, kernel=kernel, gy=gy)
+    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=delta, kernel=kernel, gy=gy,
+                    tensile=tensile, dx=dx)
     box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.05)
     return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
 
 
 @pytest.mark.parametrize("kernel", [1, 2])
-@pytest.mark.parametrize("delta", [0.0, 0.1])
-def test_pair_forces_conserve_linear_and_angular_momentum(kernel, delta):
-    st = _cloud(kernel=kernel, delta=delta)
+@pytest.mark.parametrize("delta, tensile", [(0.0, 0.0), (0.1, 0.0), (0.1, 0.2)])
+def test_pair_forces_conserve_linear_and_angular_momentum(kernel, delta, tensile):
+    st = _cloud(kernel=kernel, delta=delta, tensile=tensile)
+    st.f[RHO] -= 5.0  # about half the particles under tension, so the correction acts
     st.prepare()
     f = st.f
     m = f[M]
@@ -89,3 +91,41 @@ def test_rates_do_not_depend_on_the_thread_count():
         results.append(st.f.copy())
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     np.testing.assert_array_equal(results[0], results[1])
+
+
+def _pair(distance_dx, tensile, rho=990.0):
+    """Two fluid particles ``distance_dx`` spacings apart at a density below rho0 (tension)."""
+    dx = 0.01
+    x = np.array([0.0, distance_dx * dx])
+    y = np.zeros(2)
+    zero = np.zeros(2)
+    rho = np.full(2, rho)
+    params = Params(h=1.3 * dx, c0=20.0, alpha=0.0, gy=0.0, tensile=tensile, dx=dx)
+    st = Stepper(x, y, zero, zero, rho, rho * dx * dx, np.zeros(2, np.int8),
+                 (-0.05, -0.05, 0.05, 0.05), params)
+    st.prepare()
+    left = int(np.argmin(st.f[X]))
+    return st.f[AX, left]  # > 0: pulled towards the other particle
+
+
+def test_tensile_correction_turns_a_close_pair_under_tension_from_attraction_to_repulsion():
+    assert _pair(0.4, 0.0) > 0.0  # the tensile instability: tension pulls the pair together
+    assert _pair(0.4, 0.2) < 0.0  # the artificial stress pushes it apart
+    # at the nominal spacing and beyond, the correction only softens the tension
+    for d in (1.0, 1.5):
+        plain, corrected = _pair(d, 0.0), _pair(d, 0.2)
+        assert 0.0 < corrected < plain
+    assert _pair(1.5, 0.2) > 0.9 * _pair(1.5, 0.0)
+    # under compression there is nothing to correct
+    assert _pair(0.4, 0.2, rho=1010.0) == _pair(0.4, 0.0, rho=1010.0)
+
+
+def test_artificial_stress_is_eps_times_tension_and_zero_on_walls():
+    st = _cloud(walls=True, tensile=0.2)
+    st.w[TR] = 123.0  # stale values (the work rows are not reordered with the particles)
+    st.prepare()
+    fluid = st.ik[KIND] == FLUID
+    tension = fluid & (st.w[P] < 0.0)
+    assert tension.any() and (fluid & (st.w[P] > 0.0)).any()
+    np.testing.assert_array_equal(st.w[TR][~tension], 0.0)
+    np.testing.assert_allclose(st.w[TR][tension], -0.2 * st.w[PR][tension], rtol=1e-15)

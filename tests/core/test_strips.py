@@ -7,7 +7,7 @@ from sphflow.core.step import Params, Stepper
 from sphflow.core.strips import _spread, strip_rows
 
 
-def _block(parallel, seed=4, n_side=40):
+def _block(parallel, seed=4, n_side=40, tensile=0.0):
     """Jittered water over three wall rows with random velocities, gravity and diffusion."""
     rng = np.random.default_rng(seed)
     dx = 0.01
@@ -25,7 +25,8 @@ def _block(parallel, seed=4, n_side=40):
     u[kind == WALL] = 0.0
     v[kind == WALL] = 0.0
     rho = 1000.0 * (1 + rng.uniform(-0.005, 0.01, n))
-    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=0.1, parallel=parallel)
+    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=0.1, parallel=parallel,
+                    tensile=tensile, dx=dx)
     box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.3)
     return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
 
@@ -42,8 +43,9 @@ def test_spread_visits_every_strip_once():
         assert sorted((k * stride) % count for k in range(count)) == list(range(count))
 
 
-def test_strips_agree_with_gather_to_round_off():
-    a, b = _block("gather"), _block("strips")
+@pytest.mark.parametrize("tensile", [0.0, 0.2])
+def test_strips_agree_with_gather_to_round_off(tensile):
+    a, b = _block("gather", tensile=tensile), _block("strips", tensile=tensile)
     a.prepare()
     b.prepare()
     fluid = a.ik[KIND] == FLUID
