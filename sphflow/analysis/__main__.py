@@ -9,6 +9,7 @@ written into the first one.
   report     runs.csv, runs.md                         (every job: keys, status, errors, timings)
   stability  stability.png, stability.csv             (deadrise x v0 x CFL sweeps)
   vtk        <run>/vtk/particles_NNNN.vtu + particles.pvd for ParaView (every completed run)
+  spacing    spacing.png, spacing.csv, spacing.md      (clumping: nearest-neighbour distances)
 Every kind also writes runs.csv and lists the jobs that did not complete.
 """
 
@@ -20,11 +21,14 @@ from .figures import (error_vs_time, front_figure, particles_figure, speedup, sp
                       velocity_figure)
 from .sweep import failed_jobs, open_sweep
 
-KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk")
+KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk",
+         "spacing")
 
 
 def _cell(v):
     if isinstance(v, float):
+        if v != v:
+            return ""
         return str(int(v)) if v.is_integer() and abs(v) < 1e15 else f"{v:.4g}"
     return "" if v is None else str(v)
 
@@ -88,10 +92,42 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
         from .vtk import export_vtk
 
         written += [export_vtk(p) for p in done]
+    elif kind == "spacing":
+        written += _spacing(table, d)
     elif kind == "front":
         front_figure(done, d / "front.png")
         written.append(d / "front.png")
     return written, failed_jobs(table)
+
+
+def _spacing(table, d):
+    """Spacing history of every completed job (spacing.csv), its figure and the last snapshot
+    of each job beside its status and errors (spacing.md)."""
+    import pandas as pd
+
+    from .figures import spacing_figure
+    from .spacing import spacing_history
+
+    keys = [c for c in table.columns if "." in c and not c.startswith("output.")]  # swept
+    histories, rows = {}, []
+    for _, r in table[table["status"] == "completed"].iterrows():
+        h = spacing_history(r["path"])
+        label = ", ".join(f"{k.split('.')[-1]}={r[k]}" for k in keys) or str(r["job"])
+        if label in histories:  # runs from several directories with the same keys
+            label = f"{r['job']}: {label}"
+        histories[label] = h
+        rows.append(h.assign(job=r["job"], **{k: r[k] for k in keys}))
+    hist = pd.concat(rows, ignore_index=True) if rows else pd.DataFrame()
+    hist.to_csv(d / "spacing.csv", index=False)
+    spacing_figure(histories, d / "spacing.png")
+    errors = [c for c in table.columns if c.startswith("error_")]
+    last = table[["job", *keys, "status", *errors]].copy()
+    if len(hist):
+        final = hist.groupby("job").last()[["min_spacing", "clumped_fraction",
+                                            "negative_p_fraction"]]
+        last = last.merge(final, left_on="job", right_index=True, how="left")
+    (d / "spacing.md").write_text(_markdown(last))
+    return [d / "spacing.csv", d / "spacing.png", d / "spacing.md"]
 
 
 def main(argv=None):

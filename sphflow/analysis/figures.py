@@ -243,3 +243,26 @@ def stability_figure(table, out=None):
     ax.set_title("Peak pressure (completed runs)")
     ax.grid(alpha=0.3, which="both")
     return _save(fig, out)
+
+
+# -- particle spacing (tensile instability) ----------------------------------------------------
+def spacing_figure(histories, out=None):
+    """Fraction of clumped fluid particles and the smallest nearest-neighbour distance against
+    time, one line per run; ``histories`` maps a label to a ``spacing_history`` table."""
+    from .spacing import CLUMPED
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    for label, h in histories.items():
+        a1.plot(h["time"], 100 * h["clumped_fraction"], marker=".", label=label)
+        a2.plot(h["time"], h["min_spacing"], marker=".", label=label)
+    a1.set_ylabel(f"fluid particles with a neighbour closer than {CLUMPED:g} dx (%)")
+    a2.set_ylabel("smallest fluid nearest-neighbour distance (dx)")
+    a2.axhline(1.0, color="k", lw=0.8, ls=":")
+    for ax in (a1, a2):
+        ax.set_xlabel("t (s)")
+        ax.grid(alpha=0.3)
+    a1.set_title("Clumping (tensile instability)")
+    a2.set_title("Closest pair")
+    if histories:
+        a1.legend(fontsize=7)
+    return _save(fig, out)

@@ -37,7 +37,8 @@ def test_speedup_analysis_writes_figure_and_finite_table(smoke):
 
 
 def test_velocity_and_report_analysis(smoke):
-    for kind, out in (("velocity", "velocity.png"), ("report", "runs.md")):
+    for kind, out in (("velocity", "velocity.png"), ("report", "runs.md"),
+                      ("spacing", "spacing.md")):
         res = subprocess.run([sys.executable, "-m", "sphflow.analysis", kind, str(smoke)],
                              capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, res.stderr
