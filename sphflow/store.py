@@ -5,8 +5,17 @@ series.nc     dim t: dt, kinetic_energy, ... and the scene's observables, one sa
 Both carry CF-style ``units`` and ``long_name`` on every variable and the run's provenance and
 timings as global attributes. Writers append and sync as the run goes, so a killed run leaves
 readable files up to its last flush.
+
+A write that fails half-way can leave an HDF5 file unreadable, so a writer first checks that
+the write fits (free disk space and the process's file-size limit, with a reserve for the final
+attributes) and refuses it with ``OutputFull`` if not: a full disk stops the run with every file
+readable up to the last snapshot that fitted.
 """
 
+import errno
+import os
+import resource
+import shutil
 import time
 from pathlib import Path
 
@@ -36,6 +45,45 @@ SERIES_VARS = {
 }
 
 STATUSES = ("running", "completed", "unstable", "interrupted", "failed")
+RESERVE = 1 << 20  # bytes kept free for the final attributes and the close
+
+
+class OutputFull(OSError):
+    """The next write would not fit on the disk (or under the file-size limit)."""
+
+    def __init__(self, path, room, need, why):
+        super().__init__(errno.ENOSPC, f"no room for the next write of {Path(path).name}: "
+                         f"{room / 1e6:.2f} MB left, {need / 1e6:.2f} MB needed ({why})")
+
+
+def room(path):
+    """(bytes that can still be written to the file ``path``, what limits it): the free disk
+    space, or the room left under RLIMIT_FSIZE (``ulimit -f``) where that is smaller."""
+    path = Path(path)
+    free, why = shutil.disk_usage(path.parent).free, "disk full"
+    limit = resource.getrlimit(resource.RLIMIT_FSIZE)[0]
+    if limit != resource.RLIM_INFINITY:
+        left = limit - (path.stat().st_size if path.exists() else 0)
+        if left < free:
+            free, why = left, "file-size limit, ulimit -f"
+    return free, why
+
+
+def _ensure_room(path, nbytes):
+    """Raise OutputFull unless ``nbytes`` (twice over, for HDF5's chunk and metadata
+    overhead) plus the reserve fit."""
+    need = 2 * nbytes + RESERVE
+    left, why = room(path)
+    if left < need:
+        raise OutputFull(path, left, need, why)
+
+
+def _nc_call(path, call, *args):
+    """Run a netCDF4 call; its HDF errors (RuntimeError) become one-line OSErrors."""
+    try:
+        return call(*args)
+    except RuntimeError as err:
+        raise OSError(errno.EIO, f"writing {Path(path).name} failed ({err})") from None
 
 
 def _clean_attrs(attrs):
@@ -83,11 +131,12 @@ class ParticleWriter:
         self.last_time = None
 
     def write(self, t, snap):
+        _ensure_room(self.path, 8 * (len(PARTICLE_VARS) + 1) * self.ds.dimensions["particle"].size)
         k = self.count
         self.ds["time"][k] = t
         for name in PARTICLE_VARS:
             self.ds[name][k, :] = snap[name]
-        self.ds.sync()
+        _nc_call(self.path, self.ds.sync)
         self.count += 1
         self.last_time = t
 
@@ -96,7 +145,7 @@ class ParticleWriter:
 
     def close(self):
         if self.ds.isopen():
-            self.ds.close()
+            _nc_call(self.path, self.ds.close)
 
 
 class SeriesWriter:
@@ -137,12 +186,13 @@ class SeriesWriter:
     def flush(self):
         n = len(self.buffer["t"])
         if n:
+            _ensure_room(self.path, 8 * n * len(self.buffer))
             sl = slice(self.written, self.written + n)
             for name, values in self.buffer.items():
                 self.ds[name][sl] = np.asarray(values)
                 values.clear()
             self.written += n
-        self.ds.sync()
+        _nc_call(self.path, self.ds.sync)
         self.last_flush = time.perf_counter()
 
     def columns(self):
@@ -155,8 +205,10 @@ class SeriesWriter:
 
     def close(self):
         if self.ds.isopen():
-            self.flush()
-            self.ds.close()
+            try:
+                self.flush()
+            finally:
+                _nc_call(self.path, self.ds.close)
 
 
 def open_particles(run_dir, chunks=None):

@@ -99,3 +99,51 @@ def test_an_unwritable_output_directory_is_refused(tmp_path, where):
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 2
     assert res.stderr.strip().count("\n") == 0 and "cannot be written" in res.stderr
+
+
+def _file_size_limit(nbytes):
+    """preexec_fn: cap the size of every file the child writes (EFBIG instead of SIGXFSZ)."""
+    import resource
+
+    def apply():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (nbytes, nbytes))
+    return apply
+
+
+def _tmpfs(path, size):
+    """Mount a small tmpfs at ``path`` (a real disk that fills up), or skip where not allowed."""
+    path.mkdir()
+    res = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size}", "tmpfs", str(path)],
+                         capture_output=True, text=True)
+    if res.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {res.stderr.strip()}")
+
+
+@pytest.mark.parametrize("how", ["file_size_limit", "tmpfs"])
+def test_a_full_disk_stops_the_run_with_one_line_and_readable_files(tmp_path, how):
+    out = tmp_path / "disk" / "out"
+    preexec = None
+    if how == "tmpfs":
+        _tmpfs(tmp_path / "disk", "3m")
+    else:
+        preexec = _file_size_limit(2_000_000)
+    cmd = [sys.executable, "-m", "sphflow.cli", "scene=dam_break", "size=tiny", "t_end=20",
+           "output.dt=0.002", "output.progress=off", f"hydra.run.dir={out}"]
+    try:
+        res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                             preexec_fn=preexec)
+        assert res.returncode == 1, res.stderr
+        lines = [ln for ln in res.stderr.splitlines() if ln.startswith("sphflow:")]
+        assert len(lines) == 1 and "no room for the next write" in lines[0], res.stderr
+        assert "Traceback" not in res.stderr
+        with xr.open_dataset(out / "particles.nc") as p:
+            assert p.attrs["status"] == "failed" and "no room" in p.attrs["status_message"]
+            assert p.sizes["time"] >= 2
+            assert bool(p.x.isel(time=-1).notnull().all())
+        with xr.open_dataset(out / "series.nc") as s:
+            assert s.attrs["status"] == "failed"
+            assert s.sizes["t"] > 10
+    finally:
+        if how == "tmpfs":
+            subprocess.run(["umount", str(tmp_path / "disk")], capture_output=True)

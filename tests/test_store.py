@@ -5,7 +5,8 @@ import pytest
 import xarray as xr
 
 from sphflow.run import run
-from sphflow.store import PARTICLE_VARS, SERIES_VARS, ParticleWriter, SeriesWriter
+from sphflow import store
+from sphflow.store import PARTICLE_VARS, SERIES_VARS, OutputFull, ParticleWriter, SeriesWriter
 
 REQUIRED_ATTRS = ("sphflow_version", "numba_version", "scene", "threads", "size", "n_particles",
                   "n_fluid", "dx", "h", "c0", "status", "steps", "wall_time_s",
@@ -72,3 +73,36 @@ def test_writers_leave_readable_files_before_close(tmp_path):
     sw.close()
     with xr.open_dataset(tmp_path / "series.nc") as s:
         assert s.sizes["t"] == 3
+
+
+def test_a_write_that_does_not_fit_is_refused_and_the_files_stay_readable(tmp_path,
+                                                                          monkeypatch):
+    kind = np.zeros(50, dtype=np.int8)
+    pw = ParticleWriter(tmp_path / "particles.nc", kind, {"status": "running"})
+    pw.write(0.0, {name: np.arange(50.0) for name in PARTICLE_VARS})
+    sw = SeriesWriter(tmp_path / "series.nc", {}, {"status": "running"}, flush_every=100)
+    sw.append({"t": 0.0, "step": 0, "dt": 0.1})
+    sw.flush()
+    sw.append({"t": 0.1, "step": 1, "dt": 0.1})
+    # the disk fills up: less than the reserve left
+    monkeypatch.setattr(store, "room", lambda path: (store.RESERVE // 2, "disk full"))
+    with pytest.raises(OutputFull, match="no room for the next write of particles.nc"):
+        pw.write(0.1, {name: np.arange(50.0) for name in PARTICLE_VARS})
+    with pytest.raises(OutputFull, match="series.nc"):
+        sw.close()  # the buffered sample does not fit; the file is closed all the same
+    pw.set_attrs({"status": "failed"})
+    pw.close()
+    with xr.open_dataset(tmp_path / "particles.nc") as ds:
+        assert ds.sizes["time"] == 1 and ds.attrs["status"] == "failed"
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        assert s.sizes["t"] == 1
+
+
+def test_room_is_the_free_disk_space_without_a_file_size_limit(tmp_path):
+    import resource
+    import shutil
+
+    left, why = store.room(tmp_path / "x.nc")
+    if resource.getrlimit(resource.RLIMIT_FSIZE)[0] == resource.RLIM_INFINITY:
+        assert why == "disk full"
+        assert abs(left - shutil.disk_usage(tmp_path).free) < 100e6
