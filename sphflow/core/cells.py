@@ -6,6 +6,12 @@ all per-particle fields are gathered into the new order, so that the particles o
 of one row of three neighbouring cells, sit next to each other in memory. ``cell_start[c]`` is
 the first sorted index of cell c; cell c holds ``cell_start[c] : cell_start[c + 1]``.
 
+After the first sort the particles are nearly in order, and each moves less than a cell between
+sorts (the stability guard stops a run whose particles jump further), so ``sort_by_rows``
+sorts row by row in parallel: the particles of a new cell row come only from the old rows
+next to it. It produces exactly the order of the serial sort, and falls back to it when a
+particle jumped further.
+
 Particles outside the box are clamped into the edge cells. Clamping maps cells that differ by at
 most one to cells that differ by at most one, so neighbour lists stay exact; it only costs
 distance checks if many particles leave the box.
@@ -75,6 +81,110 @@ def counting_sort(keys, cell_start, cursor, order):
         k = keys[i]
         order[cursor[k]] = i
         cursor[k] += 1
+
+
+@nb.njit(cache=True)
+def spread_stride(count):
+    """A stride coprime with ``count`` near count / golden ratio: visiting items k * stride
+    (mod count) hands each thread's block of k items spread over the whole range, so rows or
+    strips of water (below) and of air (above) are shared out evenly. Any order gives the
+    same result."""
+    stride = max(1, int(count * 0.618))
+    while stride > 1:
+        a, b = count, stride
+        while b:
+            a, b = b, a % b
+        if a == 1:
+            return stride
+        stride -= 1
+    return 1
+
+
+@nb.njit(inline="always", cache=True)
+def _source(key, below, ncx):
+    """For a particle of old row q now in cell ``key``, with ``below`` the first cell of row
+    q - 1: its source slot d = 2, 1 or 0 seen from its new row (new row q - 1, q or q + 1,
+    whose sources are old rows r - 1 + d); 3 if it moved further. No integer division."""
+    off = key - below
+    if off < 0:
+        return 3
+    if off < ncx:
+        return 2
+    if off < 2 * ncx:
+        return 1
+    if off < 3 * ncx:
+        return 0
+    return 3
+
+
+@nb.njit(parallel=True, cache=True)
+def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order):
+    """The stable counting sort of ``counting_sort``, in parallel by cell rows, for particles
+    stored in the cell order ``old_start`` of the previous sort.
+
+    A particle of old row q can only land in rows q - 1, q, q + 1 (d = 0, 1, 2). Cell c of new
+    row r takes, in this order, the particles from old row r - 1, then r, then r + 1, each in
+    increasing old index: exactly the serial sort's order. ``counts[d, c]`` counts (and then
+    places) the particles coming into c from old row r - 1 + d; every (d, c) belongs to one old
+    row, so rows run in parallel without sharing a slot. ``row_start`` (ncy + 1) is scratch.
+
+    Returns False (outputs undefined) if some particle moved more than one cell row since the
+    previous sort; then run ``counting_sort`` instead."""
+    n = keys.size
+    stride = spread_stride(ncy)
+    for k in nb.prange(ncy):  # new rows: clear the counts of their cells
+        first = ((k * stride) % ncy) * ncx
+        for c in range(first, first + ncx):
+            counts[0, c] = 0
+            counts[1, c] = 0
+            counts[2, c] = 0
+    for k in nb.prange(ncy):  # old rows: count where their particles go
+        q = (k * stride) % ncy
+        below = (q - 1) * ncx  # first cell of row q - 1 (d = 0)
+        moved_far = 0
+        for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
+            key = keys[i]
+            d = _source(key, below, ncx)
+            if d < 3:
+                counts[d, key] += 1
+            else:
+                moved_far += 1
+        row_start[q + 1] = moved_far
+    far = 0
+    for q in range(ncy):
+        far += row_start[q + 1]
+    if far > 0:
+        return False
+    for k in nb.prange(ncy):  # particles per new row
+        r = (k * stride) % ncy
+        first = r * ncx
+        total = 0
+        for c in range(first, first + ncx):
+            total += counts[0, c] + counts[1, c] + counts[2, c]
+        row_start[r + 1] = total
+    row_start[0] = 0
+    for r in range(ncy):
+        row_start[r + 1] += row_start[r]
+    for k in nb.prange(ncy):  # new rows: cell starts, and where each source row's block goes
+        r = (k * stride) % ncy
+        first = r * ncx
+        start = row_start[r]
+        for c in range(first, first + ncx):
+            cell_start[c] = start
+            for d in range(3):
+                m = counts[d, c]
+                counts[d, c] = start
+                start += m
+    cell_start[ncx * ncy] = n
+    for k in nb.prange(ncy):  # old rows: scatter
+        q = (k * stride) % ncy
+        below = (q - 1) * ncx
+        for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
+            key = keys[i]
+            d = _source(key, below, ncx)
+            order[counts[d, key]] = i
+            counts[d, key] += 1
+    return True
 
 
 @nb.njit(parallel=True, cache=True)

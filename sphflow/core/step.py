@@ -17,6 +17,10 @@ from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RH
 from .kernels import SUPPORT, WENDLAND, cubic_w, wendland_w
 
 PHASES = ("neighbours", "rates", "integration")
+# Thread count from which the cell sort runs row-parallel (cells.sort_by_rows) instead of
+# serially (same order either way). Measured, dam break: 1.7x the serial sort's time on 1
+# thread, 0.89x on 2 at 51,800 particles (0.86x at 400,000); it keeps scaling with threads.
+ROW_SORT_THREADS = 2
 
 
 def specialise(dispatcher, args, literal_positions):
@@ -80,6 +84,10 @@ class Stepper:
         self.keys = np.zeros(n, dtype=np.int64)
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
+        self.cell_start_old = np.zeros(self.grid.ncells + 1, dtype=np.int64)
+        self.row_start = np.zeros(self.grid.ny + 1, dtype=np.int64)
+        self.sort_counts = np.zeros((3, self.grid.ncells), dtype=np.int64)
+        self.in_cell_order = False  # the arrays are in the order of the last cell sort
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
         self.scratch = np.zeros((3, rates.NCHUNK))
         self.timers = dict.fromkeys(PHASES + (("body",) if body is not None else ()), 0.0)
@@ -126,7 +134,13 @@ class Stepper:
         """Counting-sort the particles by cell; the first ``rows`` float fields follow them."""
         g = self.grid
         cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
-        cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
+        self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
+        if not (self.in_cell_order and numba.get_num_threads() >= ROW_SORT_THREADS and
+                cells.sort_by_rows(
+                    self.keys, self.cell_start_old, g.nx, g.ny, self.cell_start,
+                    self.sort_counts, self.row_start, self.order)):
+            cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
+        self.in_cell_order = True
         cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik

@@ -18,7 +18,7 @@ import math
 
 import numba as nb
 
-from .cells import row_span
+from .cells import row_span, spread_stride
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
 from .rates import pair_terms
@@ -101,22 +101,6 @@ def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, inv_wdx, supp2, eta2,
                               tensile)
 
 
-@nb.njit(cache=True)
-def _spread(count):
-    """A stride coprime with ``count`` near count / golden ratio: visiting strips k * stride
-    (mod count) hands each thread's block of k strips spread over the whole height, so water
-    (below) and air (above) are shared out evenly. Any order gives the same result."""
-    stride = max(1, int(count * 0.618))
-    while stride > 1:
-        a, b = count, stride
-        while b:
-            a, b = b, a % b
-        if a == 1:
-            return stride
-        stride -= 1
-    return 1
-
-
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
                        kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows):
@@ -143,7 +127,7 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
         count = (nstrips - colour + 1) // 2
         # strips differ in work (water below, air above): spread each thread's share over
         # the height; which thread takes which strip never changes the result
-        stride = _spread(count)
+        stride = spread_stride(count)
         for k in nb.prange(count):
             s = (k * stride) % count
             _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, inv_wdx, supp2,

@@ -1,6 +1,7 @@
 import numpy as np
+import pytest
 
-from sphflow.core.cells import Grid, cell_keys, counting_sort, reorder
+from sphflow.core.cells import Grid, cell_keys, counting_sort, reorder, sort_by_rows
 from sphflow.core.fields import NF, NI, X, Y
 
 
@@ -67,3 +68,36 @@ def test_reorder_gathers_every_field():
     reorder(order, f, f3, ik, ik2, 3)  # only the first three float fields
     np.testing.assert_array_equal(f3[:3], f[:3, order])
     assert not f3[3:].any()
+
+
+def _keys(x, y, grid):
+    f = np.zeros((NF, x.size))
+    f[X], f[Y] = x, y
+    keys = np.zeros(x.size, dtype=np.int64)
+    cell_keys(f, grid.x0, grid.y0, 1.0 / grid.size, grid.nx, grid.ny, keys)
+    return keys
+
+
+@pytest.mark.parametrize("move, parallel_ok", [(0.9, True), (3.0, False)])
+def test_row_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok):
+    rng = np.random.default_rng(7)
+    grid = Grid(0, 0, 2, 1, 0.1)
+    x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
+    keys, old_start, order = _sorted(x, y, grid)
+    x, y = x[order], y[order]  # stored in cell order, as after a sort
+    # every particle moves up to ``move`` cells (some out of the box: clamped)
+    x = x + rng.uniform(-move, move, x.size) * grid.size
+    y = y + rng.uniform(-move, move, y.size) * grid.size
+    new_keys = _keys(x, y, grid)
+    ref_start = np.zeros(grid.ncells + 1, dtype=np.int64)
+    ref_order = np.zeros(x.size, dtype=np.int64)
+    counting_sort(new_keys, ref_start, np.zeros(grid.ncells, dtype=np.int64), ref_order)
+    start = np.full(grid.ncells + 1, -1, dtype=np.int64)
+    order = np.full(x.size, -1, dtype=np.int64)
+    ok = sort_by_rows(new_keys, old_start, grid.nx, grid.ny, start,
+                      np.zeros((3, grid.ncells), dtype=np.int64),
+                      np.zeros(grid.ny + 1, dtype=np.int64), order)
+    assert ok == parallel_ok
+    if ok:
+        np.testing.assert_array_equal(order, ref_order)
+        np.testing.assert_array_equal(start, ref_start)

@@ -4,7 +4,8 @@ import pytest
 
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, WALL
 from sphflow.core.step import Params, Stepper
-from sphflow.core.strips import _spread, strip_rows
+from sphflow.core.cells import spread_stride
+from sphflow.core.strips import strip_rows
 
 
 def _block(parallel, seed=4, n_side=40, tensile=0.0):
@@ -39,7 +40,7 @@ def test_strip_height_exceeds_2sh():
 
 def test_spread_visits_every_strip_once():
     for count in (1, 2, 7, 12, 46, 100):
-        stride = _spread(count)
+        stride = spread_stride(count)
         assert sorted((k * stride) % count for k in range(count)) == list(range(count))
 
 
@@ -70,4 +71,18 @@ def test_strips_are_bitwise_identical_for_any_thread_count(threads):
             st.step(st.next_dt())
         out.append(st.f.copy())
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    np.testing.assert_array_equal(out[0], out[1])
+
+
+def test_row_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):
+    from sphflow.core import step
+
+    out = []
+    for threshold in (10**6, 1):  # never / always the row-parallel sort
+        monkeypatch.setattr(step, "ROW_SORT_THREADS", threshold)
+        st = _block("strips")
+        st.prepare()
+        for _ in range(4):
+            st.step(st.next_dt())
+        out.append(st.f.copy())
     np.testing.assert_array_equal(out[0], out[1])
