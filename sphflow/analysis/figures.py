@@ -251,18 +251,30 @@ def spacing_figure(histories, out=None):
     time, one line per run; ``histories`` maps a label to a ``spacing_history`` table."""
     from .spacing import CLUMPED
 
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    import re
+
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(12, 4.8))
+    # runs that differ only in the tensile correction share a colour; corrected runs dashed
+    pattern = re.compile(r"(^|, )tensile=([^,]+)")
+    groups = {}
+    for label in histories:
+        groups.setdefault(pattern.sub("", label), len(groups))
+    cmap = plt.get_cmap("tab10" if len(groups) <= 10 else "tab20")
     for label, h in histories.items():
-        a1.plot(h["time"], 100 * h["clumped_fraction"], marker=".", label=label)
-        a2.plot(h["time"], h["min_spacing"], marker=".", label=label)
+        m = pattern.search(label)
+        corrected = m is not None and float(m.group(2)) > 0.0
+        style = dict(color=cmap(groups[pattern.sub("", label)] % cmap.N), marker=".",
+                     ls="--" if corrected else "-", label=label)
+        a1.plot(h["time"], 100 * h["clumped_fraction"], **style)
+        a2.plot(h["time"], h["min_spacing"], **style)
     a1.set_ylabel(f"fluid particles with a neighbour closer than {CLUMPED:g} dx (%)")
     a2.set_ylabel("smallest fluid nearest-neighbour distance (dx)")
     a2.axhline(1.0, color="k", lw=0.8, ls=":")
     for ax in (a1, a2):
         ax.set_xlabel("t (s)")
         ax.grid(alpha=0.3)
-    a1.set_title("Clumping (tensile instability)")
+    a1.set_title("Clumping (tensile instability); dashed: tensile correction on")
     a2.set_title("Closest pair")
     if histories:
-        a1.legend(fontsize=7)
+        a1.legend(fontsize=6, ncol=2 if len(histories) > 8 else 1)
     return _save(fig, out)
