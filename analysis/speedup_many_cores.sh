@@ -6,7 +6,5 @@ set -euo pipefail
 out=${1:-runs/bench}
 mkdir -p "$out"
 export NUMBA_NUM_THREADS=32
-for strategy in gather strips; do
-  sphflow-bench --sizes 10000,51800 --threads 1,2,4,8,16,32 --steps 10 --repeats 3 \
-    --set solver.parallel=$strategy --csv "$out/speedup_$strategy.csv"
-done
+sphflow-bench --sizes 10000,51800 --threads 1,2,4,8,16,32 --parallel gather,strips \
+  --steps 10 --repeats 3 --csv "$out/speedup_many_cores.csv"

@@ -1,0 +1,19 @@
+import csv
+
+from sphflow.bench import COLUMNS, main
+
+
+def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_path, capsys):
+    out = tmp_path / "bench.csv"
+    assert main(["--scene", "hydrostatic", "--sizes", "tiny", "--threads", "1,2",
+                 "--steps", "1", "--warmup", "0", "--repeats", "2", "--csv", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["parallel"], r["threads"]) for r in rows] == [
+        ("gather", "1"), ("gather", "2"), ("strips", "1"), ("strips", "2")]
+    assert set(rows[0]) == set(COLUMNS)
+    for r in rows:
+        assert float(r["ms_per_eval"]) > 0 and float(r["ms_per_step"]) > float(r["ms_rates"])
+        assert 10 < float(r["mean_neighbours"]) < 30
+        assert float(r["mfluid_steps_per_s"]) < float(r["mparticle_steps_per_s"])
+    printed = capsys.readouterr().out
+    assert "speedup tiny strips x2" in printed
