@@ -111,11 +111,12 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
     tensile = nb.literally(tensile)
     n = f.shape[1]
     kind = ik[KIND]
-    for i in nb.prange(n):
-        f[AX, i] = 0.0
-        f[AY, i] = 0.0
-        f[DRHO, i] = 0.0
-        w[VMAX_MU, i] = 0.0
+    for i in nb.prange(n):  # fluid rates start from gravity; walls keep their own motion
+        if kind[i] == FLUID:
+            f[AX, i] = gx
+            f[AY, i] = gy
+            f[DRHO, i] = 0.0
+            w[VMAX_MU, i] = 0.0
     inv_h = 1.0 / h
     supp2 = (SUPPORT * h) ** 2
     eta2 = 0.01 * h * h
@@ -132,7 +133,3 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
             s = (k * stride) % count
             _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, inv_wdx, supp2,
                    eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
-    for i in nb.prange(n):
-        if kind[i] == FLUID:
-            f[AX, i] += gx
-            f[AY, i] += gy
