@@ -61,7 +61,7 @@ class SolverConf:
     alpha: float = 0.1  # Monaghan artificial viscosity
     delta: float = 0.1  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
     rho0: float = 1000.0
-    parallel: str = "gather"  # gather (each particle sums its neighbours) | strips (the paper's)
+    parallel: str = "strips"  # strips (the paper's, the faster here) | gather (each particle sums)
     strip_factor: float = 1.5  # strips of height H > 2 s h
     tensile: float = 0.0  # artificial stress eps under negative pressure (Monaghan 2000); 0 = off
 
