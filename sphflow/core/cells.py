@@ -83,21 +83,14 @@ def counting_sort(keys, cell_start, cursor, order):
         cursor[k] += 1
 
 
-@nb.njit(cache=True)
-def spread_stride(count):
-    """A stride coprime with ``count`` near count / golden ratio: visiting items k * stride
-    (mod count) hands each thread's block of k items spread over the whole range, so rows or
-    strips of water (below) and of air (above) are shared out evenly. Any order gives the
-    same result."""
-    stride = max(1, int(count * 0.618))
-    while stride > 1:
-        a, b = count, stride
-        while b:
-            a, b = b, a % b
-        if a == 1:
-            return stride
-        stride -= 1
-    return 1
+def spread_order(count):
+    """The numbers 0 .. count - 1 in van der Corput (bit-reversed) order: any contiguous block
+    of the sequence samples the whole range evenly. Parallel loops visit rows or strips in this
+    order, so each thread's share (a contiguous block of iterations) mixes water (below) and air
+    (above). Which thread takes which row or strip never changes a result."""
+    bits = max(1, int(count - 1).bit_length())
+    seq = [int(format(j, f"0{bits}b")[::-1], 2) for j in range(1 << bits)]
+    return np.array([r for r in seq if r < count], dtype=np.int64)
 
 
 @nb.njit(inline="always", cache=True)
@@ -118,7 +111,7 @@ def _source(key, below, ncx):
 
 
 @nb.njit(parallel=True, cache=True)
-def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order):
+def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order, rows_order):
     """The stable counting sort of ``counting_sort``, in parallel by cell rows, for particles
     stored in the cell order ``old_start`` of the previous sort.
 
@@ -126,20 +119,20 @@ def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order
     row r takes, in this order, the particles from old row r - 1, then r, then r + 1, each in
     increasing old index: exactly the serial sort's order. ``counts[d, c]`` counts (and then
     places) the particles coming into c from old row r - 1 + d; every (d, c) belongs to one old
-    row, so rows run in parallel without sharing a slot. ``row_start`` (ncy + 1) is scratch.
+    row, so rows run in parallel without sharing a slot. ``row_start`` (ncy + 1) is scratch;
+    rows are visited in ``rows_order`` (``spread_order(ncy)``).
 
     Returns False (outputs undefined) if some particle moved more than one cell row since the
     previous sort; then run ``counting_sort`` instead."""
     n = keys.size
-    stride = spread_stride(ncy)
     for k in nb.prange(ncy):  # new rows: clear the counts of their cells
-        first = ((k * stride) % ncy) * ncx
+        first = rows_order[k] * ncx
         for c in range(first, first + ncx):
             counts[0, c] = 0
             counts[1, c] = 0
             counts[2, c] = 0
     for k in nb.prange(ncy):  # old rows: count where their particles go
-        q = (k * stride) % ncy
+        q = rows_order[k]
         below = (q - 1) * ncx  # first cell of row q - 1 (d = 0)
         moved_far = 0
         for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
@@ -156,7 +149,7 @@ def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order
     if far > 0:
         return False
     for k in nb.prange(ncy):  # particles per new row
-        r = (k * stride) % ncy
+        r = rows_order[k]
         first = r * ncx
         total = 0
         for c in range(first, first + ncx):
@@ -166,7 +159,7 @@ def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order
     for r in range(ncy):
         row_start[r + 1] += row_start[r]
     for k in nb.prange(ncy):  # new rows: cell starts, and where each source row's block goes
-        r = (k * stride) % ncy
+        r = rows_order[k]
         first = r * ncx
         start = row_start[r]
         for c in range(first, first + ncx):
@@ -177,7 +170,7 @@ def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order
                 start += m
     cell_start[ncx * ncy] = n
     for k in nb.prange(ncy):  # old rows: scatter
-        q = (k * stride) % ncy
+        q = rows_order[k]
         below = (q - 1) * ncx
         for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
             key = keys[i]

@@ -17,10 +17,11 @@ from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RH
 from .kernels import SUPPORT, WENDLAND, cubic_w, wendland_w
 
 PHASES = ("neighbours", "rates", "integration")
-# Thread count from which the cell sort runs row-parallel (cells.sort_by_rows) instead of
-# serially (same order either way). Measured, dam break: 1.7x the serial sort's time on 1
-# thread, 0.89x on 2 at 51,800 particles (0.86x at 400,000); it keeps scaling with threads.
-ROW_SORT_THREADS = 2
+# When the cell sort runs row-parallel (cells.sort_by_rows) instead of serially (same order
+# either way): on 2 threads or more, once threads x particles reaches ROW_SORT_WORK. Measured on
+# the dam break (2 cores): 1.7x the serial sort's time on 1 thread; on 2 threads 1.9x at 10,000
+# particles (five parallel launches dominate), 0.95x at 51,800, 0.86x at 400,000.
+ROW_SORT_WORK = 100_000
 
 
 def specialise(dispatcher, args, literal_positions):
@@ -87,6 +88,7 @@ class Stepper:
         self.cell_start_old = np.zeros(self.grid.ncells + 1, dtype=np.int64)
         self.row_start = np.zeros(self.grid.ny + 1, dtype=np.int64)
         self.sort_counts = np.zeros((3, self.grid.ncells), dtype=np.int64)
+        self.rows_order = cells.spread_order(self.grid.ny)
         self.in_cell_order = False  # the arrays are in the order of the last cell sort
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
         self.scratch = np.zeros((3, rates.NCHUNK))
@@ -104,7 +106,8 @@ class Stepper:
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
         if params.parallel == "strips":  # the strips loop also takes the rows per strip
-            self._rate_extra = (strips.strip_rows(params.strip_factor),)
+            rows = strips.strip_rows(params.strip_factor)
+            self._rate_extra = (rows, strips.strip_orders(self.grid.ny, rows))
             kernel = strips.fluid_rates_strips
         else:
             self._rate_extra = ()
@@ -135,10 +138,11 @@ class Stepper:
         g = self.grid
         cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
-        if not (self.in_cell_order and numba.get_num_threads() >= ROW_SORT_THREADS and
+        threads = numba.get_num_threads()
+        if not (self.in_cell_order and threads > 1 and threads * self.n >= ROW_SORT_WORK and
                 cells.sort_by_rows(
                     self.keys, self.cell_start_old, g.nx, g.ny, self.cell_start,
-                    self.sort_counts, self.row_start, self.order)):
+                    self.sort_counts, self.row_start, self.order, self.rows_order)):
             cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
         self.in_cell_order = True
         cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)

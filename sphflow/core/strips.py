@@ -18,7 +18,9 @@ import math
 
 import numba as nb
 
-from .cells import row_span, spread_stride
+import numpy as np
+
+from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
 from .rates import pair_terms
@@ -27,6 +29,17 @@ from .rates import pair_terms
 def strip_rows(strip_factor):
     """Cell rows per strip for the strip factor s: the least whole number above s."""
     return int(math.floor(strip_factor)) + 1
+
+
+def strip_orders(ncy, rows):
+    """The order in which each colour's strips are visited (even strips, odd strips):
+    ``spread_order`` of their counts, stacked into one (2, count) array padded with -1."""
+    nstrips = (ncy + rows - 1) // rows
+    counts = [(nstrips + 1) // 2, nstrips // 2]
+    out = np.full((2, max(counts[0], 1)), -1, dtype=np.int64)
+    for colour, count in enumerate(counts):
+        out[colour, :count] = spread_order(count) if count else []
+    return out
 
 
 @nb.njit(inline="always", cache=True)
@@ -103,9 +116,10 @@ def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, inv_wdx, supp2, eta2,
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows):
+                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows, orders):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
-    strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows``)."""
+    strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows`` and
+    ``orders = strip_orders(ncy, rows)``)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
@@ -128,8 +142,7 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
         count = (nstrips - colour + 1) // 2
         # strips differ in work (water below, air above): spread each thread's share over
         # the height; which thread takes which strip never changes the result
-        stride = spread_stride(count)
         for k in nb.prange(count):
-            s = (k * stride) % count
+            s = orders[colour, k]
             _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, inv_wdx, supp2,
                    eta2, visc, diff, hydro, h, kernel, use_delta, tensile)

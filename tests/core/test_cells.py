@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import Grid, cell_keys, counting_sort, reorder, sort_by_rows
+from sphflow.core.cells import (Grid, cell_keys, counting_sort, reorder, sort_by_rows,
+                                spread_order)
 from sphflow.core.fields import NF, NI, X, Y
 
 
@@ -96,7 +97,7 @@ def test_row_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok)
     order = np.full(x.size, -1, dtype=np.int64)
     ok = sort_by_rows(new_keys, old_start, grid.nx, grid.ny, start,
                       np.zeros((3, grid.ncells), dtype=np.int64),
-                      np.zeros(grid.ny + 1, dtype=np.int64), order)
+                      np.zeros(grid.ny + 1, dtype=np.int64), order, spread_order(grid.ny))
     assert ok == parallel_ok
     if ok:
         np.testing.assert_array_equal(order, ref_order)

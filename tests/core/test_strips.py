@@ -4,7 +4,7 @@ import pytest
 
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, WALL
 from sphflow.core.step import Params, Stepper
-from sphflow.core.cells import spread_stride
+from sphflow.core.cells import spread_order
 from sphflow.core.strips import strip_rows
 
 
@@ -38,10 +38,14 @@ def test_strip_height_exceeds_2sh():
         assert strip_rows(s) * 2.0 > 2.0 * s  # H = rows * 2h > 2 s h
 
 
-def test_spread_visits_every_strip_once():
-    for count in (1, 2, 7, 12, 46, 100):
-        stride = spread_stride(count)
-        assert sorted((k * stride) % count for k in range(count)) == list(range(count))
+def test_spread_order_visits_every_strip_once_and_shares_them_out_evenly():
+    for count in (1, 2, 7, 12, 21, 46, 100):
+        order = spread_order(count)
+        assert sorted(order) == list(range(count))
+        # each half of the sequence (a thread's share of 2) takes about half of the lower part
+        lower = count // 2
+        first = sum(1 for s in order[: (count + 1) // 2] if s < lower)
+        assert abs(first - lower / 2) <= 1
 
 
 @pytest.mark.parametrize("tensile", [0.0, 0.2])
@@ -77,9 +81,11 @@ def test_strips_are_bitwise_identical_for_any_thread_count(threads):
 def test_row_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):
     from sphflow.core import step
 
+    if numba.get_num_threads() < 2:
+        pytest.skip("the row-parallel sort runs on 2 threads or more")
     out = []
-    for threshold in (10**6, 1):  # never / always the row-parallel sort
-        monkeypatch.setattr(step, "ROW_SORT_THREADS", threshold)
+    for threshold in (10**12, 0):  # never / always the row-parallel sort
+        monkeypatch.setattr(step, "ROW_SORT_WORK", threshold)
         st = _block("strips")
         st.prepare()
         for _ in range(4):
