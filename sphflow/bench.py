@@ -8,7 +8,8 @@ all cases, it times ``--steps`` single force evaluations (neighbour sort + all r
   python -m sphflow.bench --scene dam_break --sizes 51800 --threads 1,2
 
 Columns: compile_s, ms_per_eval (one force evaluation, neighbour search included),
-ms_per_step (a symplectic step: two evaluations plus integration), the phases per step,
+ms_per_step (a symplectic step: two evaluations plus integration), the same for the fastest
+repeat (``_min``: the least disturbed on a shared machine), the phases per step,
 particle-steps and particle-evaluations per second (all particles, and fluid particle-steps:
 walls cost little, and their share falls as N grows), pair interactions per second, mean
 neighbours, the bytes of particle arrays per particle and the process's peak RSS.
@@ -25,7 +26,7 @@ import time
 from pathlib import Path
 
 COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads", "compile_s",
-           "ms_per_eval", "ms_per_step", "ms_neighbours", "ms_rates", "ms_integration",
+           "ms_per_eval", "ms_per_step", "ms_per_eval_min", "ms_per_step_min", "ms_neighbours", "ms_rates", "ms_integration",
            "mparticle_evals_per_s", "mparticle_steps_per_s", "mfluid_steps_per_s",
            "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb")
 
@@ -95,6 +96,8 @@ class Case:
             "scene": self.scene, "size": self.size, "parallel": self.parallel,
             "n_particles": st.n, "n_fluid": self.n_fluid, "threads": threads,
             "compile_s": self.compile_s, "ms_per_eval": 1e3 * e, "ms_per_step": 1e3 * s,
+            "ms_per_eval_min": 1e3 * min(r[0] for r in runs),
+            "ms_per_step_min": 1e3 * min(r[1] for r in runs),
             **{f"ms_{k}": 1e3 * statistics.median(r[2][k] for r in runs) for k in st.timers},
             "mparticle_evals_per_s": st.n / e / 1e6, "mparticle_steps_per_s": st.n / s / 1e6,
             "mfluid_steps_per_s": self.n_fluid / s / 1e6,
@@ -157,9 +160,12 @@ def main(argv=None):
         base = [b for b in rows if (b["size"], b["parallel"], b["threads"]) ==
                 (r["size"], r["parallel"], 1)]
         if base and r["threads"] > 1:
+            b = base[0]
             print(f"speedup {r['size']} {r['parallel']} x{r['threads']}: eval "
-                  f"{base[0]['ms_per_eval'] / r['ms_per_eval']:.3f}, step "
-                  f"{base[0]['ms_per_step'] / r['ms_per_step']:.3f}")
+                  f"{b['ms_per_eval'] / r['ms_per_eval']:.3f}, step "
+                  f"{b['ms_per_step'] / r['ms_per_step']:.3f} (medians); eval "
+                  f"{b['ms_per_eval_min'] / r['ms_per_eval_min']:.3f}, step "
+                  f"{b['ms_per_step_min'] / r['ms_per_step_min']:.3f} (fastest repeats)")
     if args.csv:
         path = Path(args.csv)
         with path.open("w", newline="") as fh:
