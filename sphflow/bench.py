@@ -26,7 +26,8 @@ import time
 from pathlib import Path
 
 COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads", "compile_s",
-           "ms_per_eval", "ms_per_step", "ms_per_eval_min", "ms_per_step_min", "ms_neighbours", "ms_rates", "ms_integration",
+           "ms_per_eval", "ms_per_step", "ms_per_eval_min", "ms_per_step_min", "ms_neighbours",
+           "ms_rates", "ms_integration",
            "mparticle_evals_per_s", "mparticle_steps_per_s", "mfluid_steps_per_s",
            "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb")
 

@@ -20,9 +20,9 @@ Monaghan & Swift 2001), optional: where a particle's pressure is negative it add
 a short-range repulsion that stops particles pairing and clumping under tension (free surface,
 jets, the wake of a decelerating body). R is zero for walls and bodies.
 
-The kernel id and the density-diffusion and tensile-correction switches are compile-time literals (``numba.literally``):
-each combination is compiled (and cached) once, and what a scene does not use is not in its loop.
-Every sum runs over the neighbours in the fixed sorted order, so results do not depend on the
+The kernel id and the density-diffusion and tensile-correction switches are compile-time
+literals (``numba.literally``): each combination is compiled (and cached) once, and what a scene
+does not use is not in its loop. Every sum runs over the neighbours in the fixed sorted order, so results do not depend on the
 number of threads.
 """
 

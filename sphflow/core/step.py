@@ -20,7 +20,7 @@ PHASES = ("neighbours", "rates", "integration")
 # When the cell sort runs row-parallel (cells.sort_by_rows) instead of serially (same order
 # either way): on 2 threads or more, once threads x particles reaches ROW_SORT_WORK. Measured on
 # the dam break (2 cores): 1.7x the serial sort's time on 1 thread; on 2 threads 1.9x at 10,000
-# particles (five parallel launches dominate), 0.95x at 51,800, 0.86x at 400,000.
+# particles (five parallel launches dominate), 0.9-0.95x at 51,800, 0.86x at 400,000.
 ROW_SORT_WORK = 100_000
 
 
@@ -100,8 +100,8 @@ class Stepper:
             if params.dx <= 0.0:
                 raise ValueError("Params.dx (the particle spacing) is needed for the tensile "
                                  "correction")
-            w_dx = (wendland_w if params.kernel == WENDLAND else cubic_w)(params.dx, 1.0 / params.h)
-            self.inv_wdx = 1.0 / w_dx
+            kernel_w = wendland_w if params.kernel == WENDLAND else cubic_w
+            self.inv_wdx = 1.0 / kernel_w(params.dx, 1.0 / params.h)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
