@@ -6,14 +6,16 @@ from sphflow.config import run_spec
 from sphflow.run import EXIT_UNSTABLE, run
 
 
-@pytest.mark.parametrize("scene, parallel", [("dam_break", "gather"), ("hydrostatic", "gather"),
-                                             ("dam_break", "strips"), ("wedge", "strips")])
-def test_particles_are_bitwise_identical_for_one_and_two_threads(tmp_path, scene, parallel):
+@pytest.mark.parametrize("scene, parallel, tensile", [
+    ("dam_break", "gather", 0.0), ("hydrostatic", "gather", 0.0), ("dam_break", "strips", 0.0),
+    ("wedge", "strips", 0.0), ("wedge", "strips", 0.2), ("dam_break", "gather", 0.2)])
+def test_particles_are_bitwise_identical_for_one_and_two_threads(tmp_path, scene, parallel,
+                                                                   tensile):
     data = []
     for threads in (1, 2):
         spec = run_spec([f"scene={scene}", "size=tiny", "t_end=0.01", "output.dt=0.005",
                          f"threads={threads}", "output.progress=off",
-                         f"solver.parallel={parallel}"])
+                         f"solver.parallel={parallel}", f"solver.tensile={tensile}"])
         out = tmp_path / f"t{threads}"
         out.mkdir()
         assert run(spec, out).status == "completed"
