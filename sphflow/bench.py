@@ -12,7 +12,8 @@ ms_per_step (a symplectic step: two evaluations plus integration), the same for 
 repeat (``_min``: the least disturbed on a shared machine), the phases per step,
 particle-steps and particle-evaluations per second (all particles, and fluid particle-steps:
 walls cost little, and their share falls as N grows), pair interactions per second, mean
-neighbours, the bytes of particle arrays per particle and the process's peak RSS.
+neighbours, the bytes of particle arrays per particle and the process's peak RSS (of the whole
+process, which builds every case first: for memory per particle, bench one size at a time).
 """
 
 import argparse
