@@ -122,9 +122,14 @@ def particles_figure(run_dir, t=0.03, out=None, window=None):
         kind = p.kind.values
         when = float(p.time.values[k])
         attrs = dict(p.attrs)
-    if window is None and "breadth" in attrs:  # wedges: the region around the wedge
-        xc, b, surf = 0.5 * attrs["tank_width"], attrs["breadth"], attrs["water_depth"]
-        window = (xc - 0.8 * b, xc + 0.8 * b, surf - 0.45 * b, surf + 0.3 * b)
+    if window is None and "breadth" in attrs:  # wedges: the region around the wedge, where it is
+        b, surf = attrs["breadth"], attrs["water_depth"]
+        body = kind == 2
+        xc = x[body].mean() if body.any() else 0.5 * attrs["tank_width"]
+        keel = y[body].min() if body.any() else surf
+        top = y[body].max() if body.any() else surf
+        window = (xc - 0.8 * b, xc + 0.8 * b, min(surf, keel) - 0.45 * b,
+                  max(surf, top) + 0.3 * b)
     if window:
         sel = (x >= window[0]) & (x <= window[1]) & (y >= window[2]) & (y <= window[3])
         x, y, pr, kind = x[sel], y[sel], pr[sel], kind[sel]
