@@ -1,5 +1,6 @@
 """Property-based checks (hypothesis): config validation over random values, kernel identities
-over random distances, determinism over random thread counts."""
+over random distances, determinism over random thread counts, the row-parallel cell sort over
+random grids and moves."""
 
 import math
 
@@ -9,6 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sphflow.config import ConfigError, compose_config, validate
+from sphflow.core.cells import Grid, counting_sort, sort_by_rows, spread_order
 from sphflow.core.kernels import CUBIC, SUPPORT, WENDLAND, kernel_f, kernel_w
 
 
@@ -78,3 +80,41 @@ def test_rates_are_identical_for_any_thread_count(threads, seed):
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     np.testing.assert_array_equal(out[0], out[2])  # gather, 1 vs threads
     np.testing.assert_array_equal(out[1], out[3])  # strips, 1 vs threads
+
+
+@settings(max_examples=40, deadline=None)
+@given(nx=st.integers(1, 12), ny=st.integers(1, 12), n=st.integers(0, 400),
+       move=st.floats(0.0, 2.5), seed=st.integers(0, 2**31))
+def test_row_parallel_sort_is_the_serial_sort_or_declines(nx, ny, n, move, seed):
+    rng = np.random.default_rng(seed)
+    grid = Grid(0.0, 0.0, nx * 0.1, ny * 0.1, 0.1)
+
+    def keys_of(x, y):
+        cx = np.clip((x / grid.size).astype(np.int64), 0, grid.nx - 1)
+        cy = np.clip((y / grid.size).astype(np.int64), 0, grid.ny - 1)
+        return cy * grid.nx + cx
+
+    def serial(keys):
+        start = np.zeros(grid.ncells + 1, dtype=np.int64)
+        order = np.zeros(keys.size, dtype=np.int64)
+        counting_sort(keys, start, np.zeros(grid.ncells, dtype=np.int64), order)
+        return start, order
+
+    x, y = rng.uniform(-0.05, nx * 0.1 + 0.05, n), rng.uniform(-0.05, ny * 0.1 + 0.05, n)
+    old_start, order = serial(keys_of(x, y))
+    x = x[order] + rng.uniform(-move, move, n) * 0.1  # stored in cell order, then moved
+    y = y[order] + rng.uniform(-move, move, n) * 0.1
+    keys = keys_of(x, y)
+    ref_start, ref_order = serial(keys)
+    start = np.full(grid.ncells + 1, -1, dtype=np.int64)
+    got = np.full(n, -1, dtype=np.int64)
+    row_starts = old_start[np.arange(grid.ny + 1) * grid.nx]
+    old_row = np.searchsorted(row_starts, np.arange(n), side="right") - 1
+    rows_moved = np.abs(keys // grid.nx - old_row)
+    ok = sort_by_rows(keys, old_start, grid.nx, grid.ny, start,
+                      np.zeros((3, grid.ncells), dtype=np.int64),
+                      np.zeros(grid.ny + 1, dtype=np.int64), got, spread_order(grid.ny))
+    assert ok == bool(np.all(rows_moved <= 1))
+    if ok:
+        np.testing.assert_array_equal(got, ref_order)
+        np.testing.assert_array_equal(start, ref_start)
