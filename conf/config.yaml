@@ -39,10 +39,10 @@ hydra:
                 sphflow -m threads=1,2 size=small,51800
     footer: |-
       Top-level keys: threads, size, t_end, repeat, output.dt, output.series_stride, output.progress.
-      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability
+      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability|remedies
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
-      solver.c0, solver.alpha, solver.delta, solver.rho0, solver.parallel (gather|strips),
-      solver.strip_factor. Files and their variables: README.
+      solver.c0, solver.alpha, solver.delta, solver.tensile, solver.rho0,
+      solver.parallel (strips|gather), solver.strip_factor. Files and their variables: README.
       Hydra's own options: sphflow --hydra-help
     template: |-
       ${hydra.help.header}
