@@ -13,7 +13,6 @@ readable up to the last snapshot that fitted.
 """
 
 import errno
-import os
 import resource
 import shutil
 import time

@@ -2,17 +2,16 @@
 and, given ``out``, writes it as PNG."""
 
 import os
-from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
 
 from .. import theory  # noqa: E402
 from ..reference import load_reference  # noqa: E402
+from ..store import open_particles, open_series  # noqa: E402
 from .sweep import median_by  # noqa: E402
 
 
@@ -71,7 +70,7 @@ def velocity_figure(run_dirs, out=None):
     deadrise."""
     runs = []
     for d in run_dirs:
-        s = xr.open_dataset(Path(d) / "series.nc")
+        s = open_series(d)
         if "body_w" in s:
             runs.append(s)
     angles = sorted({float(s.attrs["deadrise"]) for s in runs})
@@ -116,7 +115,7 @@ def velocity_figure(run_dirs, out=None):
 def particles_figure(run_dir, t=0.03, out=None, window=None):
     """The seed paper's Fig. 4: particles at the snapshot nearest time t, coloured by
     pressure (walls and body grey)."""
-    with xr.open_dataset(Path(run_dir) / "particles.nc") as p:
+    with open_particles(run_dir) as p:
         k = int(np.argmin(np.abs(p.time.values - t)))
         x, y, pr = p.x.values[k], p.y.values[k], p.p.values[k]
         kind = p.kind.values
@@ -187,7 +186,7 @@ def front_figure(run_dirs, out=None):
         ref = load_reference(name)
         ax.plot(ref["T"], ref["Z"], marker, mfc="none", color="k", label=f"{tag} (experiment)")
     for d in run_dirs:
-        with xr.open_dataset(Path(d) / "series.nc") as s:
+        with open_series(d) as s:
             if "front_x" not in s:
                 continue
             a = s.attrs

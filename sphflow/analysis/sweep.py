@@ -3,7 +3,6 @@
 from pathlib import Path
 
 import pandas as pd
-import xarray as xr
 import yaml
 
 from ..store import open_particles, open_series
@@ -49,9 +48,8 @@ def open_sweep(sweep_dir):
     rows = []
     for job in _job_dirs(sweep_dir):
         row = {"job": job.name, "path": str(job), **_overrides(job)}
-        series = job / "series.nc"
-        if series.is_file():
-            with xr.open_dataset(series) as s:
+        if (job / "series.nc").is_file():
+            with open_series(job) as s:
                 attrs = dict(s.attrs)
             row.update({k: attrs.get(k) for k in SUMMARY_ATTRS})
             row.update({k: v for k, v in attrs.items() if k.startswith("error_")})

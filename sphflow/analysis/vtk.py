@@ -4,7 +4,8 @@ and a ParaView collection (``particles.pvd``) that orders them in time."""
 from pathlib import Path
 
 import numpy as np
-import xarray as xr
+
+from ..store import open_particles
 
 
 def export_vtk(run_dir, out_dir=None):
@@ -16,7 +17,7 @@ def export_vtk(run_dir, out_dir=None):
     out = Path(out_dir) if out_dir else run_dir / "vtk"
     out.mkdir(parents=True, exist_ok=True)
     entries = []
-    with xr.open_dataset(run_dir / "particles.nc") as p:
+    with open_particles(run_dir) as p:
         kind = p.kind.values.astype(np.int32)
         n = kind.size
         cells = [("vertex", np.arange(n).reshape(-1, 1))]
