@@ -17,8 +17,8 @@ from pathlib import Path
 
 from omegaconf import OmegaConf
 
-from .config import (ConfigError, available_cores, compose_config, conf_dir, register,
-                     validate)
+from .config import (ConfigError, available_cores, compose_config, conf_dir, group_options,
+                     register, validate)
 
 log = logging.getLogger("sphflow")
 
@@ -70,10 +70,6 @@ def _values(ov):
     return [ov.get_value_element_as_str()]
 
 
-def _group_options(group):
-    return sorted(p.stem for p in (conf_dir() / group).glob("*.yaml"))
-
-
 def _key_exists(cfg, key):
     node = cfg
     for part in key.split("."):
@@ -100,9 +96,7 @@ def check_overrides(overrides, multirun):
 
     register()
     parsed = _parse(overrides)
-    groups = {"scene": _group_options("scene"), "solver": _group_options("solver"),
-              "experiment": _group_options("experiment") if (conf_dir() / "experiment").is_dir()
-              else []}
+    groups = {name: group_options(name) for name in ("scene", "solver", "experiment")}
     group_choices = []
     for ov in parsed:
         key = ov.key_or_group

@@ -39,8 +39,13 @@ def available_cores():
         return os.cpu_count() or 1
 
 
+def group_options(group):
+    """The options of a config group (the YAML files of ``conf/<group>/``; none if absent)."""
+    return sorted(p.stem for p in (conf_dir() / group).glob("*.yaml"))
+
+
 def scene_names():
-    return sorted(p.stem for p in (conf_dir() / "scene").glob("*.yaml"))
+    return group_options("scene")
 
 
 # -- schema -------------------------------------------------------------------------------
