@@ -5,8 +5,9 @@ step, the time and the worst particle. The loop then stops with status ``unstabl
 Criteria: a NaN or infinity; fluid density outside rho0 (1 +- rho_band); a particle moving more
 than ``max_move`` cells (of 2h) in one step; fluid beyond the walls (outside the tank by more
 than the wall thickness); fluid inside the wedge (deeper than half a spacing); dt below
-``dt_floor`` h / c0; total energy (fluid kinetic, potential and internal; body kinetic and potential) growing by more than
-``energy_growth`` times the largest kinetic energy so far, where no driver does work.
+``dt_floor`` h / c0; total energy (fluid kinetic, potential and internal; body kinetic and
+potential) growing by more than ``energy_growth`` times the largest kinetic energy so far, where
+no driver does work.
 """
 
 import math
@@ -33,6 +34,7 @@ class Guard:
         self.counts = np.zeros((scans.NCRIT, scans.NCHUNK), dtype=np.int64)
         self.worst = np.zeros((scans.NCRIT, scans.NCHUNK), dtype=np.int64)
         self.badness = np.zeros((scans.NCRIT, scans.NCHUNK))
+        self.pmax = np.zeros(scans.NCHUNK)
         self.flags = np.zeros(stepper.n, dtype=np.int8)
         self.e0 = None
         self.ke_max = 0.0
@@ -58,12 +60,14 @@ class Guard:
         band = self.s["rho_band"] * p.rho0
         self.p_max_step = scans.scan(
             st.f, st.w, st.ik, p.rho0 - band, p.rho0 + band,
-            self.s["max_move"] * 2.0 * p.h, *self.box, self.counts, self.worst, self.badness)
+            self.s["max_move"] * 2.0 * p.h, *self.box, self.counts, self.worst, self.badness,
+            self.pmax)
         self.p_max = max(self.p_max, self.p_max_step)
         for crit, name in NAMES.items():
             n, i = scans.first_worst(self.counts, self.worst, self.badness, crit)
             if n:
-                return f"{name}: {n} fluid particles at step {step}, t = {t:.6g} s; {self._where(i)}"
+                return (f"{name}: {n} fluid particles at step {step}, t = {t:.6g} s; "
+                        f"{self._where(i)}")
         if st.body is not None and hasattr(self.scene, "wedge_frame"):
             xk, yk, th = self.scene.wedge_frame(st.body)
             n = scans.inside_wedge(st.f, st.ik, xk, yk, th, math.tan(self.scene.beta),

@@ -15,15 +15,15 @@ NCRIT = 4
 
 
 @nb.njit(parallel=True, cache=True)
-def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badness):
+def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badness, pmax):
     """Count fluid particles that are not finite, outside [rho_lo, rho_hi], moved more than
     ``max_move`` in the last step (from X0, Y0) or left the box x in [xlo, xhi], y >= ylo;
     ``worst[c]`` is the sorted index of the worst one of criterion c (-1 if none). Returns the
-    largest fluid pressure. counts (NCRIT, NCHUNK) int, worst/badness (NCRIT, NCHUNK)."""
+    largest fluid pressure. counts (NCRIT, NCHUNK) int, worst/badness (NCRIT, NCHUNK), pmax
+    (NCHUNK) scratch: nothing is allocated per step."""
     n = f.shape[1]
     kind = ik[KIND]
     size = (n + NCHUNK - 1) // NCHUNK
-    pmax = np.full(NCHUNK, -np.inf)
     mm2 = max_move * max_move
     for c in nb.prange(NCHUNK):
         for k in range(NCRIT):

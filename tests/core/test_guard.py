@@ -20,7 +20,8 @@ def _scan(f, w, ik):
     counts = np.zeros((g.NCRIT, g.NCHUNK), dtype=np.int64)
     worst = np.zeros((g.NCRIT, g.NCHUNK), dtype=np.int64)
     bad = np.zeros((g.NCRIT, g.NCHUNK))
-    pmax = g.scan(f, w, ik, 900.0, 1100.0, 0.05, -0.1, 1.1, -0.1, counts, worst, bad)
+    pmax = g.scan(f, w, ik, 900.0, 1100.0, 0.05, -0.1, 1.1, -0.1, counts, worst, bad,
+                  np.zeros(g.NCHUNK))
     return {c: g.first_worst(counts, worst, bad, c) for c in range(g.NCRIT)}, pmax
 
 
