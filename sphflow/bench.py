@@ -9,7 +9,8 @@ all cases, it times ``--steps`` single force evaluations (neighbour sort + all r
 
 Columns: compile_s, ms_per_eval (one force evaluation, neighbour search included),
 ms_per_step (a symplectic step: two evaluations plus integration), the same for the fastest
-repeat (``_min``: the least disturbed on a shared machine), the phases per step,
+repeat (``_min``: the least disturbed on a shared machine), the phases per step (and
+``ms_body`` for a scene with a rigid body, which is built and timed with it),
 particle-steps and particle-evaluations per second (all particles, and fluid particle-steps:
 walls cost little, and their share falls as N grows), pair interactions per second, mean
 neighbours, the bytes of particle arrays per particle and the process's peak RSS (of the whole
@@ -28,7 +29,7 @@ from pathlib import Path
 
 COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads", "compile_s",
            "ms_per_eval", "ms_per_step", "ms_per_eval_min", "ms_per_step_min", "ms_neighbours",
-           "ms_rates", "ms_integration",
+           "ms_rates", "ms_integration", "ms_body",
            "mparticle_evals_per_s", "mparticle_steps_per_s", "mfluid_steps_per_s",
            "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb")
 
@@ -39,18 +40,15 @@ class Case:
 
     def __init__(self, scene, size, parallel, warmup, extra=()):
         from .config import run_spec
-        from .core.step import Stepper
-        from .run import build, compile_core
+        from .run import build, make_stepper
 
         spec = run_spec([f"scene={scene}", f"size={size}", f"solver.parallel={parallel}",
                          *extra])
-        _, parts, params = build(spec)
+        scene_obj, parts, params = build(spec)
         self.scene, self.size, self.parallel = scene, size, parallel
         self.params = params
         self.n_fluid = parts.n_fluid
-        self.compile_s = compile_core(params)
-        st = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                     parts.box, params)
+        st, self.compile_s = make_stepper(scene_obj, parts, params)  # with the wedge, if any
         st.prepare()
         self.dt = st.next_dt()
         for _ in range(warmup):
@@ -126,8 +124,9 @@ def _ints(text):
 
 
 def _print_row(row):
-    print(" ".join(f"{row[c]:>12.4g}" if isinstance(row[c], float) else f"{row[c]!s:>12}"
-                   for c in COLUMNS), flush=True)
+    cells = (row.get(c, "") for c in COLUMNS)  # ms_body only for scenes with a body
+    print(" ".join(f"{v:>12.4g}" if isinstance(v, float) else f"{v!s:>12}" for v in cells),
+          flush=True)
 
 
 def main(argv=None):

@@ -178,9 +178,24 @@ def compile_core(params, with_body=False):
                  (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params, body=body)
     st.prepare()
     st.step(st.next_dt())
+    st.cell_start_old[:] = st.cell_start
+    st.sort_by_rows()  # the sort the loop uses from 2 threads on large runs
     st.totals()
     st.snapshot()
     return time.perf_counter() - t0
+
+
+def make_stepper(scene, parts, params):
+    """Compile (or load) the core for this scene and build its stepper, with the scene's rigid
+    body if it has one; returns (stepper, seconds the compilation took)."""
+    from .core.step import Stepper
+
+    has_body = hasattr(scene, "make_body")
+    compile_s = compile_core(params, with_body=has_body)
+    body = scene.make_body(-params.gy) if has_body else None
+    stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
+                      parts.box, params, body=body)
+    return stepper, compile_s
 
 
 def _install_signal_handlers():
@@ -200,7 +215,6 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     """Run one simulation into ``out_dir`` (particles.nc, series.nc) and return its outcome."""
     import numba
 
-    from .core.step import Stepper
     from .store import ParticleWriter, SeriesWriter
 
     out_dir = Path(out_dir)
@@ -223,12 +237,8 @@ def run(spec: RunSpec, out_dir) -> Outcome:
              "t_end = %.4g s, %d threads", spec.scene, parts.n, parts.n_fluid, dx, params.h,
              params.c0, t_end, spec.threads)
 
-    has_body = hasattr(scene, "make_body")
-    compile_s = compile_core(params, with_body=has_body)
+    stepper, compile_s = make_stepper(scene, parts, params)
     log.info("compiled (or loaded from cache) in %.2f s", compile_s)
-    body = scene.make_body(g) if has_body else None
-    stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                      parts.box, params, body=body)
 
     attrs = {
         "title": f"sphflow {spec.scene} run",

@@ -1,6 +1,6 @@
 import csv
 
-from sphflow.bench import COLUMNS, main
+from sphflow.bench import COLUMNS, bench, main
 
 
 def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_path, capsys):
@@ -17,3 +17,9 @@ def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_pa
         assert float(r["mfluid_steps_per_s"]) < float(r["mparticle_steps_per_s"])
     printed = capsys.readouterr().out
     assert "speedup tiny strips x2" in printed
+
+
+def test_bench_times_a_wedge_scene_with_its_body():
+    (row,) = bench("wedge", ["tiny"], [1], ["strips"], steps=1, warmup=0, repeats=1)
+    assert row["ms_body"] > 0
+    assert row["n_particles"] > row["n_fluid"]

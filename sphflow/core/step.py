@@ -140,14 +140,19 @@ class Stepper:
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
         if not (self.in_cell_order and threads > 1 and threads * self.n >= ROW_SORT_WORK and
-                cells.sort_by_rows(
-                    self.keys, self.cell_start_old, g.nx, g.ny, self.cell_start,
-                    self.sort_counts, self.row_start, self.order, self.rows_order)):
+                self.sort_by_rows()):
             cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
         self.in_cell_order = True
         cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
+
+    def sort_by_rows(self):
+        """The row-parallel sort of ``keys`` from the previous order ``cell_start_old`` into
+        ``cell_start`` and ``order``; False if a particle moved more than a cell row."""
+        g = self.grid
+        return cells.sort_by_rows(self.keys, self.cell_start_old, g.nx, g.ny, self.cell_start,
+                                  self.sort_counts, self.row_start, self.order, self.rows_order)
 
     def compute_rates(self):
         p = self.params
