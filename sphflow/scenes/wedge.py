@@ -157,7 +157,7 @@ class Wedge(TankScene):
     def observe(self, stepper, totals, dx, rho0, g):
         body = stepper.body
         x, y, th, u, v, om = body.state
-        keel = y - self.centroid_offset() * math.cos(th)
+        keel = self.wedge_frame(body)[1]
         out = {"body_z": keel - self.surface(dx), "body_w": v, "body_az": body.accel[1],
                "body_fz": body.force[1]}
         if self.dof == "planar":
