@@ -17,8 +17,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from .figures import (error_vs_time, front_figure, particles_figure, speedup, speedup_figure,
-                      velocity_figure)
+from .. import theory
+from .figures import (error_vs_time, front_figure, particles_figure, spacing_figure, speedup,
+                      speedup_figure, stability_figure, velocity_figure)
+from .spacing import spacing_history
 from .sweep import failed_jobs, open_sweep
 
 KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk",
@@ -76,9 +78,6 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
         table[cols].assign(order=order).to_csv(d / "error_vs_time.csv", index=False)
         written += [d / "error_vs_time.png", d / "error_vs_time.csv"]
     elif kind == "stability":
-        from .. import theory
-        from .figures import stability_figure
-
         stability_figure(table, d / "stability.png")
         cols = [c for c in ("job", "deadrise", "v0", "cfl", "c0", "n_particles", "status",
                             "status_message", "t_final", "p_max") if c in table]
@@ -104,9 +103,6 @@ def _spacing(table, d):
     """Spacing history of every completed job (spacing.csv), its figure and the last snapshot
     of each job beside its status and errors (spacing.md)."""
     import pandas as pd
-
-    from .figures import spacing_figure
-    from .spacing import spacing_history
 
     keys = [c for c in table.columns if "." in c and not c.startswith("output.")]  # swept
     histories, rows = {}, []
