@@ -7,8 +7,7 @@ import numba as nb
 import numpy as np
 
 from .fields import FLUID, KIND, P, RHO, U, V, X, X0, Y, Y0
-
-NCHUNK = 256
+from .rates import NCHUNK  # the same fixed chunking as the time-step reductions
 # criteria, in the order of the returned counts
 NONFINITE, DENSITY, MOVE, ESCAPE = range(4)
 NCRIT = 4
