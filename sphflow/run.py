@@ -146,6 +146,14 @@ def check_times(spec, scene, params):
     return t_end, out_dt
 
 
+def compressibility_error(series, rho0):
+    """``error_density_max``: the largest |rho - rho0| / rho0 of the fluid over the run, from
+    the series' density extremes (the compressibility error of weakly-compressible SPH; it
+    includes the hydrostatic compression rho0 g H / c0^2)."""
+    lo, hi = np.nanmin(series["rho_min"]), np.nanmax(series["rho_max"])
+    return {"error_density_max": float(max(hi - rho0, rho0 - lo) / rho0)}
+
+
 def compile_core(params, with_body=False):
     """Compile (or load from Numba's cache) every function the loop calls, on a tiny dummy
     tank with the same types and literals (and a one-particle body if the scene has one);
@@ -359,6 +367,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
                 sample(t, steps, 0.0)
             series = sw.columns()
             if status == "completed":
+                final.update(compressibility_error(series, params.rho0))
                 final.update(scene.score(series, stepper.snapshot(), stepper.kind(), dx,
                                          params.rho0, g))
         except OSError as err:  # no room for the last snapshot or samples: not completed

@@ -36,3 +36,12 @@ def test_a_blow_up_stops_with_status_unstable_and_keeps_the_files(tmp_path):
         with xr.open_dataset(tmp_path / name) as ds:
             assert ds.attrs["status"] == "unstable"
             assert "density" in ds.attrs["status_message"]
+
+
+def test_a_completed_run_reports_its_compressibility_error(tmp_path):
+    spec = run_spec(["scene=dam_break", "size=tiny", "t_end=0.02", "output.progress=off"])
+    assert run(spec, tmp_path).status == "completed"
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        dev = max(float(s.rho_max.max()) - 1000.0, 1000.0 - float(s.rho_min.min())) / 1000.0
+        assert s.attrs["error_density_max"] == pytest.approx(dev, rel=1e-12)
+        assert 0.0 < s.attrs["error_density_max"] < 0.05
