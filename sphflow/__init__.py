@@ -1,4 +1,4 @@
-"""sphflow: a Numba-parallel weakly-compressible SPH solver wrapped in Hydra experiment pipelines."""
+"""sphflow: a Numba-parallel weakly-compressible SPH solver in Hydra experiment pipelines."""
 
 import hashlib
 import os

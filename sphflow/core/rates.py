@@ -22,8 +22,8 @@ jets, the wake of a decelerating body). R is zero for walls and bodies.
 
 The kernel id and the density-diffusion and tensile-correction switches are compile-time
 literals (``numba.literally``): each combination is compiled (and cached) once, and what a scene
-does not use is not in its loop. Every sum runs over the neighbours in the fixed sorted order, so results do not depend on the
-number of threads.
+does not use is not in its loop. Every sum runs over the neighbours in the fixed sorted order,
+so results do not depend on the number of threads.
 """
 
 import math
