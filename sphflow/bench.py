@@ -91,7 +91,7 @@ class Case:
         s = statistics.median(r[1] for r in runs)
         arrays = sum(a.nbytes for a in (st.f, st.f_tmp, st.ik, st.ik_tmp, st.w, st.keys,
                                         st.order, st.cell_start, st.cell_start_old,
-                                        st.cursor, st.sort_counts, st.row_start))
+                                        st.cursor, st.band_bounds, st.band_n))
         return {
             "scene": self.scene, "size": self.size, "parallel": self.parallel,
             "n_particles": st.n, "n_fluid": self.n_fluid, "threads": threads,

@@ -187,7 +187,7 @@ def compile_core(params, with_body=False):
     st.prepare()
     st.step(st.next_dt())
     st.cell_start_old[:] = st.cell_start
-    st.sort_by_rows()  # the sort the loop uses from 2 threads on large runs
+    st.sort_by_bands(2)  # the sort the loop uses from 2 threads
     st.totals()
     st.snapshot()
     return time.perf_counter() - t0

@@ -1,5 +1,5 @@
 """Property-based checks (hypothesis): config validation over random values, kernel identities
-over random distances, determinism over random thread counts, the row-parallel cell sort over
+over random distances, determinism over random thread counts, the band-parallel cell sort over
 random grids and moves."""
 
 import math
@@ -10,7 +10,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from sphflow.config import ConfigError, compose_config, validate
-from sphflow.core.cells import Grid, counting_sort, sort_by_rows, spread_order
+from sphflow.core.cells import Grid, band_bounds, counting_sort, sort_by_bands
 from sphflow.core.kernels import CUBIC, SUPPORT, WENDLAND, kernel_f, kernel_w
 
 
@@ -84,8 +84,8 @@ def test_rates_are_identical_for_any_thread_count(threads, seed):
 
 @settings(max_examples=40, deadline=None)
 @given(nx=st.integers(1, 12), ny=st.integers(1, 12), n=st.integers(0, 400),
-       move=st.floats(0.0, 2.5), seed=st.integers(0, 2**31))
-def test_row_parallel_sort_is_the_serial_sort_or_declines(nx, ny, n, move, seed):
+       move=st.floats(0.0, 2.5), bands=st.integers(1, 5), seed=st.integers(0, 2**31))
+def test_band_parallel_sort_is_the_serial_sort_or_declines(nx, ny, n, move, bands, seed):
     rng = np.random.default_rng(seed)
     grid = Grid(0.0, 0.0, nx * 0.1, ny * 0.1, 0.1)
 
@@ -111,10 +111,16 @@ def test_row_parallel_sort_is_the_serial_sort_or_declines(nx, ny, n, move, seed)
     row_starts = old_start[np.arange(grid.ny + 1) * grid.nx]
     old_row = np.searchsorted(row_starts, np.arange(n), side="right") - 1
     rows_moved = np.abs(keys // grid.nx - old_row)
-    ok = sort_by_rows(keys, old_start, grid.nx, grid.ny, start,
-                      np.zeros((3, grid.ncells), dtype=np.int64),
-                      np.zeros(grid.ny + 1, dtype=np.int64), got, spread_order(grid.ny))
-    assert ok == bool(np.all(rows_moved <= 1))
+    bounds = np.zeros(bands + 1, dtype=np.int64)
+    band_bounds(old_start, grid.nx, grid.ny, bounds)
+    assert bounds[0] == 0 and bounds[-1] == grid.ny and np.all(np.diff(bounds) >= 0)
+    ok = sort_by_bands(keys, old_start, grid.nx, grid.ny, bounds,
+                       np.zeros(bands + 1, dtype=np.int64), start,
+                       np.zeros(grid.ncells, dtype=np.int64), got)
+    if bands == 1 or np.all(rows_moved <= 1):
+        assert ok  # one band sees every particle; a move of one row is always found
     if ok:
         np.testing.assert_array_equal(got, ref_order)
         np.testing.assert_array_equal(start, ref_start)
+    else:
+        assert np.any(rows_moved > 1)

@@ -7,10 +7,10 @@ of one row of three neighbouring cells, sit next to each other in memory. ``cell
 the first sorted index of cell c; cell c holds ``cell_start[c] : cell_start[c + 1]``.
 
 After the first sort the particles are nearly in order, and each moves less than a cell between
-sorts (the stability guard stops a run whose particles jump further), so ``sort_by_rows``
-sorts row by row in parallel: the particles of a new cell row come only from the old rows
-next to it. It produces exactly the order of the serial sort, and falls back to it when a
-particle jumped further.
+sorts (the stability guard stops a run whose particles jump further), so ``sort_by_bands``
+sorts in parallel by bands of cell rows: the particles of a band's new cells come only from
+its old rows and the rows next to it. It produces exactly the order of the serial sort, for
+any number of bands, and falls back to it when a particle jumped further.
 
 Particles outside the box are clamped into the edge cells. Clamping maps cells that differ by at
 most one to cells that differ by at most one, so neighbour lists stay exact; it only costs
@@ -85,98 +85,85 @@ def counting_sort(keys, cell_start, cursor, order):
 
 def spread_order(count):
     """The numbers 0 .. count - 1 in van der Corput (bit-reversed) order: any contiguous block
-    of the sequence samples the whole range evenly. Parallel loops visit rows or strips in this
+    of the sequence samples the whole range evenly. Parallel loops visit strips in this
     order, so each thread's share (a contiguous block of iterations) mixes water (below) and air
-    (above). Which thread takes which row or strip never changes a result."""
+    (above). Which thread takes which strip never changes a result."""
     bits = max(1, int(count - 1).bit_length())
     seq = [int(format(j, f"0{bits}b")[::-1], 2) for j in range(1 << bits)]
     return np.array([r for r in seq if r < count], dtype=np.int64)
 
 
-@nb.njit(inline="always", cache=True)
-def _source(key, below, ncx):
-    """For a particle of old row q now in cell ``key``, with ``below`` the first cell of row
-    q - 1: its source slot d = 2, 1 or 0 seen from its new row (new row q - 1, q or q + 1,
-    whose sources are old rows r - 1 + d); 3 if it moved further. No integer division."""
-    off = key - below
-    if off < 0:
-        return 3
-    if off < ncx:
-        return 2
-    if off < 2 * ncx:
-        return 1
-    if off < 3 * ncx:
-        return 0
-    return 3
+@nb.njit(cache=True)
+def band_bounds(old_start, ncx, ncy, bounds):
+    """Cut the cell rows into ``bounds.size - 1`` bands of consecutive rows holding about equal
+    numbers of particles in the previous sort ``old_start``: band b is rows
+    ``bounds[b] : bounds[b + 1]`` (possibly empty)."""
+    bands = bounds.size - 1
+    n = old_start[ncx * ncy]
+    bounds[0] = 0
+    b = 1
+    for r in range(ncy):  # cut b goes at the row edge nearest to b n / bands particles
+        before = old_start[r * ncx] * bands
+        after = old_start[(r + 1) * ncx] * bands
+        while b < bands and after >= b * n:
+            bounds[b] = max(r if b * n - before < after - b * n else r + 1, bounds[b - 1])
+            b += 1
+    for k in range(b, bands + 1):
+        bounds[k] = ncy
 
 
 @nb.njit(parallel=True, cache=True)
-def sort_by_rows(keys, old_start, ncx, ncy, cell_start, counts, row_start, order, rows_order):
-    """The stable counting sort of ``counting_sort``, in parallel by cell rows, for particles
-    stored in the cell order ``old_start`` of the previous sort.
+def sort_by_bands(keys, old_start, ncx, ncy, bounds, band_n, cell_start, cursor, order):
+    """The stable counting sort of ``counting_sort``, in parallel by bands of cell rows
+    (``bounds``, from ``band_bounds``), for particles stored in the cell order ``old_start`` of
+    the previous sort.
 
-    A particle of old row q can only land in rows q - 1, q, q + 1 (d = 0, 1, 2). Cell c of new
-    row r takes, in this order, the particles from old row r - 1, then r, then r + 1, each in
-    increasing old index: exactly the serial sort's order. ``counts[d, c]`` counts (and then
-    places) the particles coming into c from old row r - 1 + d; every (d, c) belongs to one old
-    row, so rows run in parallel without sharing a slot. ``row_start`` (ncy + 1) is scratch;
-    rows are visited in ``rows_order`` (``spread_order(ncy)``).
+    Band b owns the cells of its rows. The particles that can land there sit, in the old order,
+    in one contiguous range: the band's old rows and one row either side. Each band counts and
+    then places the particles of that range whose new cell it owns, in increasing old index, so
+    every cell gets exactly the serial sort's order, for any number of bands. ``band_n``
+    (bands + 1) is scratch; ``cursor`` (ncells) too.
 
-    Returns False (outputs undefined) if some particle moved more than one cell row since the
-    previous sort; then run ``counting_sort`` instead."""
-    n = keys.size
-    for k in nb.prange(ncy):  # new rows: clear the counts of their cells
-        first = rows_order[k] * ncx
-        for c in range(first, first + ncx):
-            counts[0, c] = 0
-            counts[1, c] = 0
-            counts[2, c] = 0
-    for k in nb.prange(ncy):  # old rows: count where their particles go
-        q = rows_order[k]
-        below = (q - 1) * ncx  # first cell of row q - 1 (d = 0)
-        moved_far = 0
-        for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
-            key = keys[i]
-            d = _source(key, below, ncx)
-            if d < 3:
-                counts[d, key] += 1
-            else:
-                moved_far += 1
-        row_start[q + 1] = moved_far
-    far = 0
-    for q in range(ncy):
-        far += row_start[q + 1]
-    if far > 0:
-        return False
-    for k in nb.prange(ncy):  # particles per new row
-        r = rows_order[k]
-        first = r * ncx
+    Returns False (outputs undefined) if some particle was not found by its band, i.e. it moved
+    more than one cell row across a band edge since the previous sort; then run
+    ``counting_sort`` instead."""
+    bands = bounds.size - 1
+    for b in nb.prange(bands):  # count the particles of each owned cell
+        r0 = bounds[b]
+        r1 = bounds[b + 1]
+        c0 = r0 * ncx
+        c1 = r1 * ncx
+        for c in range(c0, c1):
+            cursor[c] = 0
         total = 0
-        for c in range(first, first + ncx):
-            total += counts[0, c] + counts[1, c] + counts[2, c]
-        row_start[r + 1] = total
-    row_start[0] = 0
-    for r in range(ncy):
-        row_start[r + 1] += row_start[r]
-    for k in nb.prange(ncy):  # new rows: cell starts, and where each source row's block goes
-        r = rows_order[k]
-        first = r * ncx
-        start = row_start[r]
-        for c in range(first, first + ncx):
+        for i in range(old_start[max(r0 - 1, 0) * ncx], old_start[min(r1 + 1, ncy) * ncx]):
+            k = keys[i]
+            if c0 <= k < c1:
+                cursor[k] += 1
+                total += 1
+        band_n[b + 1] = total
+    band_n[0] = 0
+    for b in range(bands):
+        band_n[b + 1] += band_n[b]
+    if band_n[bands] != keys.size:  # each particle is counted at most once
+        return False
+    for b in nb.prange(bands):  # cell starts, then place
+        r0 = bounds[b]
+        r1 = bounds[b + 1]
+        c0 = r0 * ncx
+        c1 = r1 * ncx
+        start = band_n[b]
+        for c in range(c0, c1):
+            m = cursor[c]
             cell_start[c] = start
-            for d in range(3):
-                m = counts[d, c]
-                counts[d, c] = start
-                start += m
-    cell_start[ncx * ncy] = n
-    for k in nb.prange(ncy):  # old rows: scatter
-        q = rows_order[k]
-        below = (q - 1) * ncx
-        for i in range(old_start[q * ncx], old_start[(q + 1) * ncx]):
-            key = keys[i]
-            d = _source(key, below, ncx)
-            order[counts[d, key]] = i
-            counts[d, key] += 1
+            cursor[c] = start
+            start += m
+        for i in range(old_start[max(r0 - 1, 0) * ncx], old_start[min(r1 + 1, ncy) * ncx]):
+            k = keys[i]
+            if c0 <= k < c1:
+                order[cursor[k]] = i
+                cursor[k] += 1
+    cell_start[ncx * ncy] = keys.size
     return True
 
 

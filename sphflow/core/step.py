@@ -17,11 +17,11 @@ from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RH
 from .kernels import SUPPORT, WENDLAND, cubic_w, wendland_w
 
 PHASES = ("neighbours", "rates", "integration")
-# When the cell sort runs row-parallel (cells.sort_by_rows) instead of serially (same order
-# either way): on 2 threads or more, once threads x particles reaches ROW_SORT_WORK. Measured on
-# the dam break (2 cores): 1.7x the serial sort's time on 1 thread; on 2 threads 1.9x at 10,000
-# particles (five parallel launches dominate), 0.9-0.95x at 51,800, 0.86x at 400,000.
-ROW_SORT_WORK = 100_000
+# When the cell sort runs in parallel by bands of rows (cells.sort_by_bands) instead of serially
+# (same order either way): on 2 threads or more, once threads x particles reaches BAND_SORT_WORK.
+# Measured on the dam break (2 cores, fastest of 40): on 1 thread 1.1-1.2x the serial sort's
+# time; on 2 threads 1.5x at 2,000 particles, 0.79x at 10,000, 0.67x at 51,800, 0.60x at 400,000.
+BAND_SORT_WORK = 20_000
 
 
 def specialise(dispatcher, args, literal_positions):
@@ -86,9 +86,8 @@ class Stepper:
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
         self.cell_start_old = np.zeros(self.grid.ncells + 1, dtype=np.int64)
-        self.row_start = np.zeros(self.grid.ny + 1, dtype=np.int64)
-        self.sort_counts = np.zeros((3, self.grid.ncells), dtype=np.int64)
-        self.rows_order = cells.spread_order(self.grid.ny)
+        self.band_bounds = np.zeros(numba.config.NUMBA_NUM_THREADS + 1, dtype=np.int64)
+        self.band_n = np.zeros(numba.config.NUMBA_NUM_THREADS + 1, dtype=np.int64)
         self.in_cell_order = False  # the arrays are in the order of the last cell sort
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
         self.scratch = np.zeros((3, rates.NCHUNK))
@@ -139,20 +138,24 @@ class Stepper:
         cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
-        if not (self.in_cell_order and threads > 1 and threads * self.n >= ROW_SORT_WORK and
-                self.sort_by_rows()):
+        if not (self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and
+                self.sort_by_bands(threads)):
             cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
         self.in_cell_order = True
         cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
 
-    def sort_by_rows(self):
-        """The row-parallel sort of ``keys`` from the previous order ``cell_start_old`` into
-        ``cell_start`` and ``order``; False if a particle moved more than a cell row."""
+    def sort_by_bands(self, bands):
+        """The parallel sort of ``keys`` from the previous order ``cell_start_old`` into
+        ``cell_start`` and ``order``, in ``bands`` bands of rows; False if a particle moved more
+        than a cell row across a band edge."""
         g = self.grid
-        return cells.sort_by_rows(self.keys, self.cell_start_old, g.nx, g.ny, self.cell_start,
-                                  self.sort_counts, self.row_start, self.order, self.rows_order)
+        bounds = self.band_bounds[:bands + 1]
+        cells.band_bounds(self.cell_start_old, g.nx, g.ny, bounds)
+        return cells.sort_by_bands(self.keys, self.cell_start_old, g.nx, g.ny, bounds,
+                                   self.band_n[:bands + 1], self.cell_start, self.cursor,
+                                   self.order)
 
     def compute_rates(self):
         p = self.params

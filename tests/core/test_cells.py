@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import (Grid, cell_keys, counting_sort, reorder, sort_by_rows,
-                                spread_order)
+from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder,
+                                sort_by_bands)
 from sphflow.core.fields import NF, NI, X, Y
 
 
@@ -79,8 +79,9 @@ def _keys(x, y, grid):
     return keys
 
 
+@pytest.mark.parametrize("bands", [1, 2, 3, 7])
 @pytest.mark.parametrize("move, parallel_ok", [(0.9, True), (3.0, False)])
-def test_row_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok):
+def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok, bands):
     rng = np.random.default_rng(7)
     grid = Grid(0, 0, 2, 1, 0.1)
     x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
@@ -95,10 +96,21 @@ def test_row_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok)
     counting_sort(new_keys, ref_start, np.zeros(grid.ncells, dtype=np.int64), ref_order)
     start = np.full(grid.ncells + 1, -1, dtype=np.int64)
     order = np.full(x.size, -1, dtype=np.int64)
-    ok = sort_by_rows(new_keys, old_start, grid.nx, grid.ny, start,
-                      np.zeros((3, grid.ncells), dtype=np.int64),
-                      np.zeros(grid.ny + 1, dtype=np.int64), order, spread_order(grid.ny))
-    assert ok == parallel_ok
+    bounds = np.zeros(bands + 1, dtype=np.int64)
+    band_bounds(old_start, grid.nx, grid.ny, bounds)
+    ok = sort_by_bands(new_keys, old_start, grid.nx, grid.ny, bounds,
+                       np.zeros(bands + 1, dtype=np.int64), start,
+                       np.zeros(grid.ncells, dtype=np.int64), order)
+    assert ok == (parallel_ok or bands == 1)  # one band sees every particle
     if ok:
         np.testing.assert_array_equal(order, ref_order)
         np.testing.assert_array_equal(start, ref_start)
+
+
+def test_bands_hold_about_equal_particle_counts():
+    grid = Grid(0, 0, 1, 1, 0.1)  # 10 rows
+    y = np.repeat((np.arange(10) + 0.5) * 0.1, [90, 90, 90, 90, 10, 10, 10, 10, 0, 0])
+    _, old_start, _ = _sorted(np.full(y.size, 0.05), y, grid)
+    bounds = np.zeros(3, dtype=np.int64)
+    band_bounds(old_start, grid.nx, grid.ny, bounds)
+    np.testing.assert_array_equal(bounds, [0, 2, 10])  # 180 and 220 of the 400 particles

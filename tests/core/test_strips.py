@@ -78,14 +78,14 @@ def test_strips_are_bitwise_identical_for_any_thread_count(threads):
     np.testing.assert_array_equal(out[0], out[1])
 
 
-def test_row_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):
+def test_band_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):
     from sphflow.core import step
 
     if numba.get_num_threads() < 2:
-        pytest.skip("the row-parallel sort runs on 2 threads or more")
+        pytest.skip("the band-parallel sort runs on 2 threads or more")
     out = []
-    for threshold in (10**12, 0):  # never / always the row-parallel sort
-        monkeypatch.setattr(step, "ROW_SORT_WORK", threshold)
+    for threshold in (10**12, 0):  # never / always the band-parallel sort
+        monkeypatch.setattr(step, "BAND_SORT_WORK", threshold)
         st = _block("strips")
         st.prepare()
         for _ in range(4):
