@@ -119,8 +119,40 @@ def bench(scene, sizes, threads, parallels, steps, warmup, repeats, extra=()):
     return [case.row(t) for case in cases for t in threads]
 
 
-def _ints(text):
-    return [int(v) for v in text.split(",") if v]
+def _counts(key, text, least, many=True):
+    """Whole numbers >= ``least`` from an option (comma-separated if ``many``), or one
+    UsageError line."""
+    from .cli import UsageError
+
+    try:
+        values = [int(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        values = []
+    if not values or min(values) < least or (not many and len(values) > 1):
+        what = "comma-separated whole numbers" if many else "a whole number"
+        raise UsageError(f"{key}={text!r} is not allowed; {key} must be {what} >= {least}")
+    return values
+
+
+def _check(args, sizes, parallels):
+    """Every option of the command line, before anything is built or timed: thread and step
+    counts, each case's config (scene, size, strategy, --set) and the CSV path."""
+    from .cli import _check_writable, check_overrides
+
+    threads = _counts("--threads", args.threads, 1)
+    for key in ("steps", "repeats", "warmup"):
+        _counts(f"--{key}", str(getattr(args, key)), 0 if key == "warmup" else 1, many=False)
+    if not sizes or not parallels:
+        from .cli import UsageError
+
+        raise UsageError("--sizes and --parallel must each name at least one value")
+    for size in sizes:
+        for par in parallels:
+            check_overrides([f"scene={args.scene}", f"size={size}", f"solver.parallel={par}",
+                             *args.set], multirun=False, output=False)
+    if args.csv:
+        _check_writable("--csv", args.csv)
+    return threads
 
 
 def _print_row(row):
@@ -145,9 +177,15 @@ def main(argv=None):
     ap.add_argument("--cold", action="store_true",
                     help="compile into an empty Numba cache (cold compile time)")
     args = ap.parse_args(argv)
-    threads = _ints(args.threads)
     sizes = [v for v in args.sizes.split(",") if v]
     parallels = [v for v in args.parallel.split(",") if v]
+    from .cli import UsageError
+
+    try:
+        threads = _check(args, sizes, parallels)
+    except UsageError as err:
+        print(f"sphflow-bench: {err}", file=sys.stderr)
+        return 2
     if "numba" not in sys.modules:
         os.environ.setdefault("NUMBA_NUM_THREADS", str(max(max(threads), os.cpu_count() or 1)))
         if args.cold:
@@ -169,6 +207,7 @@ def main(argv=None):
                   f"{b['ms_per_step_min'] / r['ms_per_step_min']:.3f} (fastest repeats)")
     if args.csv:
         path = Path(args.csv)
+        path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("w", newline="") as fh:
             writer = csv.DictWriter(fh, fieldnames=COLUMNS)
             writer.writeheader()

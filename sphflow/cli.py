@@ -88,9 +88,10 @@ def _allowed_keys(cfg, key):
     return ", ".join(f"{parent + '.' if parent else ''}{k}" for k in names)
 
 
-def check_overrides(overrides, multirun):
+def check_overrides(overrides, multirun, output=True):
     """Check keys and group options of the command line; for a single run, also compose the
-    config and validate every value. Raises UsageError with one line."""
+    config and validate every value; with ``output``, that runs/ can be written. Raises
+    UsageError with one line."""
     from hydra.errors import HydraException
     from omegaconf.errors import OmegaConfBaseException
 
@@ -122,7 +123,8 @@ def check_overrides(overrides, multirun):
     for ov in parsed:
         if ov.key_or_group in ("hydra.run.dir", "hydra.sweep.dir"):
             _check_writable(ov.key_or_group, ov.get_value_element_as_str())
-    _check_writable("the current directory (for runs/)", ".")
+    if output:
+        _check_writable("the current directory (for runs/)", ".")
     if multirun:
         return  # every job of a sweep checks its own values (a bad one fails that job alone)
     try:

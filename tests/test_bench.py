@@ -1,5 +1,7 @@
 import csv
 
+import pytest
+
 from sphflow.bench import COLUMNS, bench, main
 
 
@@ -23,3 +25,31 @@ def test_bench_times_a_wedge_scene_with_its_body():
     (row,) = bench("wedge", ["tiny"], [1], ["strips"], steps=1, warmup=0, repeats=1)
     assert row["ms_body"] > 0
     assert row["n_particles"] > row["n_fluid"]
+
+
+@pytest.mark.parametrize("argv, key", [
+    (["--parallel", "foo"], "solver.parallel"),
+    (["--scene", "nope"], "scene"),
+    (["--sizes", "huge"], "size"),
+    (["--threads", "0,2"], "--threads"),
+    (["--steps", "0"], "--steps"),
+    (["--set", "solver.nope=1"], "solver.nope"),
+])
+def test_bad_bench_options_get_one_line_before_anything_runs(argv, key, capsys, monkeypatch):
+    import sphflow.bench as bench_module
+
+    def refuse(*args, **kwargs):
+        raise AssertionError("nothing may be built for a bad command line")
+
+    monkeypatch.setattr(bench_module, "Case", refuse)
+    assert main(["--sizes", "tiny", *argv]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and key in err and err.startswith("sphflow-bench: ")
+
+
+def test_bench_csv_goes_into_a_new_folder(tmp_path):
+    out = tmp_path / "new" / "bench.csv"
+    assert main(["--scene", "hydrostatic", "--sizes", "tiny", "--threads", "1", "--parallel",
+                 "strips", "--steps", "1", "--warmup", "0", "--repeats", "1",
+                 "--csv", str(out)]) == 0
+    assert len(list(csv.DictReader(out.open()))) == 1
