@@ -6,7 +6,6 @@ import os
 import subprocess
 import sys
 
-
 _PROGRAM = r"""
 import hashlib, json, sys
 import numba
