@@ -13,8 +13,9 @@ repeat (``_min``: the least disturbed on a shared machine), the phases per step 
 ``ms_body`` for a scene with a rigid body, which is built and timed with it),
 particle-steps and particle-evaluations per second (all particles, and fluid particle-steps:
 walls cost little, and their share falls as N grows), pair interactions per second, mean
-neighbours, the bytes of particle arrays per particle and the process's peak RSS (of the whole
-process, which builds every case first: for memory per particle, bench one size at a time).
+neighbours, the bytes of particle arrays per particle, the process's peak RSS (of the whole
+process, which builds every case first: for memory per particle, bench one size at a time) and
+the cores this process may use (for reading a speedup curve measured elsewhere).
 """
 
 import argparse
@@ -27,11 +28,14 @@ import tempfile
 import time
 from pathlib import Path
 
+from .config import available_cores
+
 COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads", "compile_s",
            "ms_per_eval", "ms_per_step", "ms_per_eval_min", "ms_per_step_min", "ms_neighbours",
            "ms_rates", "ms_integration", "ms_body",
            "mparticle_evals_per_s", "mparticle_steps_per_s", "mfluid_steps_per_s",
-           "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb")
+           "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb",
+           "cores")
 
 
 class Case:
@@ -104,6 +108,7 @@ class Case:
             "mpairs_per_s": pairs / e / 1e6, "mean_neighbours": pairs / self.n_fluid,
             "array_bytes_per_particle": arrays / st.n,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+            "cores": available_cores(),
         }
 
 

@@ -10,7 +10,8 @@ written into the first one.
   stability  stability.png, stability.csv             (deadrise x v0 x CFL sweeps)
   vtk        <run>/vtk/particles_NNNN.vtu + particles.pvd for ParaView (every completed run)
   spacing    spacing.png, spacing.csv, spacing.md      (clumping: nearest-neighbour distances)
-Every kind also writes runs.csv and lists the jobs that did not complete.
+  bench      bench_speedup.png, .csv, .md              (every sphflow-bench CSV in DIR)
+Every kind but bench also writes runs.csv and lists the jobs that did not complete.
 """
 
 import argparse
@@ -18,13 +19,14 @@ import sys
 from pathlib import Path
 
 from .. import theory
-from .figures import (error_vs_time, front_figure, particles_figure, spacing_figure, speedup,
-                      speedup_figure, stability_figure, velocity_figure)
+from .figures import (bench_speedup, bench_speedup_figure, error_vs_time, front_figure,
+                      particles_figure, spacing_figure, speedup, speedup_figure,
+                      stability_figure, velocity_figure)
 from .spacing import spacing_history
 from .sweep import failed_jobs, open_sweep
 
 KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk",
-         "spacing")
+         "spacing", "bench")
 
 
 def _cell(v):
@@ -99,6 +101,37 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
     return written, failed_jobs(table)
 
 
+def bench_tables(directories):
+    """Every ``sphflow-bench`` CSV (a file with its timing columns) in ``directories``, as one
+    table."""
+    import pandas as pd
+
+    need = {"n_particles", "parallel", "threads", "ms_per_eval", "ms_per_step",
+            "ms_per_eval_min", "ms_per_step_min"}
+    tables = []
+    for d in directories:
+        for path in sorted(Path(d).glob("*.csv")):
+            with path.open() as fh:
+                header = set(fh.readline().strip().split(","))
+            if need <= header:
+                tables.append(pd.read_csv(path))
+    return pd.concat(tables, ignore_index=True) if tables else None
+
+
+def analyze_bench(directories):
+    """bench_speedup.{csv,md,png} from the benchmark tables in ``directories``, into the first;
+    None if there are none."""
+    table = bench_tables(directories)
+    if table is None:
+        return None
+    d = Path(directories[0])
+    sp = bench_speedup(table)
+    sp.to_csv(d / "bench_speedup.csv", index=False)
+    (d / "bench_speedup.md").write_text(_markdown(sp))
+    bench_speedup_figure(table, d / "bench_speedup.png")
+    return [d / "bench_speedup.csv", d / "bench_speedup.md", d / "bench_speedup.png"]
+
+
 def _spacing(table, d):
     """Spacing history of every completed job (spacing.csv), its figure and the last snapshot
     of each job beside its status and errors (spacing.md)."""
@@ -140,6 +173,15 @@ def main(argv=None):
             print(f"sphflow-analyze: error: DIR={d!r} is not a directory (give run or sweep "
                   f"directories)", file=sys.stderr)
             return 2
+    if args.kind == "bench":
+        written = analyze_bench(args.directories)
+        if written is None:
+            print(f"sphflow-analyze: error: DIR={args.directories[0]!r} holds no sphflow-bench "
+                  f"CSV (write one with sphflow-bench --csv DIR/NAME.csv)", file=sys.stderr)
+            return 2
+        for path in written:
+            print(f"wrote {path}")
+        return 0
     written, failed = analyze(args.kind, args.directories, args.time, args.error)
     for path in written:
         print(f"wrote {path}")

@@ -63,6 +63,71 @@ def speedup_figure(table, out=None, cores=None):
     return _save(fig, out)
 
 
+def bench_speedup(table):
+    """Speedup of one force evaluation and of one step against threads, per size and strategy,
+    from a ``sphflow-bench`` table: medians (``speedup_eval``, ``speedup_step``) and fastest
+    repeats (``_min``), each against the same case's run on the fewest threads."""
+    import pandas as pd
+
+    cols = ["n_particles", "parallel", "threads", "ms_per_eval", "ms_per_step",
+            "ms_per_eval_min", "ms_per_step_min"]
+    out = []
+    for _, grp in table[cols].groupby(["n_particles", "parallel"], sort=True):
+        grp = grp.sort_values("threads")
+        base = grp.iloc[0]
+        grp = grp.assign(
+            speedup_eval=base["ms_per_eval"] / grp["ms_per_eval"],
+            speedup_step=base["ms_per_step"] / grp["ms_per_step"],
+            speedup_eval_min=base["ms_per_eval_min"] / grp["ms_per_eval_min"],
+            speedup_step_min=base["ms_per_step_min"] / grp["ms_per_step_min"])
+        grp = grp.assign(efficiency_eval=grp["speedup_eval"] * base["threads"] / grp["threads"])
+        out.append(grp)
+    return pd.concat(out, ignore_index=True) if out else table.iloc[:0]
+
+
+def bench_speedup_figure(table, out=None, cores=None):
+    """Speedup of one force evaluation against threads from a ``sphflow-bench`` table: one
+    curve per size and strategy (medians, the fastest repeats dotted), the ideal line and the
+    core count of the machine that ran it (its ``cores`` column, else this one's)."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    sp = bench_speedup(table)
+    if cores is None and "cores" in table and table["cores"].notna().any():
+        cores = int(table["cores"].max())
+    cores = cores or os.cpu_count()
+    fig, (ax, ae) = plt.subplots(1, 2, figsize=(10, 4))
+    tmax = int(sp["threads"].max()) if len(sp) else 1
+    ax.plot([1, tmax], [1, tmax], "k--", lw=1, label="ideal")
+    for (n, par), grp in sp.groupby(["n_particles", "parallel"], sort=True):
+        line, = ax.plot(grp["threads"], grp["speedup_eval"], "o-", label=f"{par}, {int(n)}")
+        ax.plot(grp["threads"], grp["speedup_eval_min"], ":", color=line.get_color())
+        ae.plot(grp["threads"], grp["efficiency_eval"], "o-", color=line.get_color(),
+                label=f"{par}, {int(n)}")
+    ticks = sorted({int(t) for t in sp["threads"]})
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
+    for a in (ax, ae):
+        a.axvline(cores, color="grey", ls=":", label=f"{cores} cores")
+        a.set_xlabel("threads")
+        a.set_xscale("log", base=2)
+        a.xaxis.set_major_locator(FixedLocator(ticks))
+        a.xaxis.set_major_formatter(plain)
+        a.xaxis.set_minor_locator(NullLocator())
+        a.grid(alpha=0.3)
+        a.legend(fontsize=8)
+    ax.set_yscale("log", base=2)
+    low = min(sp["speedup_eval"].min(), sp["speedup_eval_min"].min(), 1.0)
+    ax.yaxis.set_major_locator(FixedLocator(
+        [2.0 ** k for k in range(int(np.floor(np.log2(low))), int(np.log2(max(ticks))) + 1)]))
+    ax.yaxis.set_major_formatter(plain)
+    ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_ylabel("speedup of one force evaluation")
+    ae.set_ylabel("parallel efficiency (medians)")
+    ae.set_ylim(0, 1.1)
+    ax.set_title("sphflow-bench: speedup (dotted: fastest repeats)")
+    ae.set_title("Parallel efficiency")
+    return _save(fig, out)
+
+
 # -- wedge ---------------------------------------------------------------------------------
 def velocity_figure(run_dirs, out=None):
     """The seed paper's Fig. 5: downward velocity (and force) of free-falling wedges against

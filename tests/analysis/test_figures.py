@@ -36,3 +36,45 @@ def test_speedup_figure_is_written(tmp_path):
 def test_analyze_refuses_a_missing_directory(tmp_path, capsys):
     assert analyze_main(["speedup", str(tmp_path / "nope")]) == 2
     assert "DIR=" in capsys.readouterr().err
+
+
+def _bench_table():
+    rows = []
+    for n, par, t1 in ((10_029, "strips", 2.0), (10_029, "gather", 3.0), (51_807, "strips", 10.0)):
+        for threads in (1, 2, 4, 8):
+            eff = {1: 1.0, 2: 0.9, 4: 0.8, 8: 0.5}[threads]
+            e = t1 / (threads * eff)
+            rows.append({"n_particles": n, "parallel": par, "threads": threads,
+                         "ms_per_eval": e, "ms_per_step": 2.1 * e, "ms_per_eval_min": 0.8 * e,
+                         "ms_per_step_min": 1.6 * e, "cores": 16})
+    return pd.DataFrame(rows)
+
+
+def test_bench_speedup_is_each_case_against_its_own_one_thread_run():
+    from sphflow.analysis.figures import bench_speedup
+
+    sp = bench_speedup(_bench_table().sample(frac=1.0, random_state=3))  # any row order
+    assert len(sp) == 12
+    row = sp[(sp.n_particles == 10_029) & (sp.parallel == "gather") & (sp.threads == 4)].iloc[0]
+    assert abs(row["speedup_eval"] - 3.2) < 1e-12 and abs(row["efficiency_eval"] - 0.8) < 1e-12
+    assert abs(row["speedup_step_min"] - 3.2) < 1e-12
+    assert set(sp[sp.threads == 1]["speedup_eval"]) == {1.0}
+
+
+def test_analyze_bench_writes_the_curve_from_every_bench_csv(tmp_path, capsys):
+    table = _bench_table()
+    table[table.threads <= 2].to_csv(tmp_path / "a.csv", index=False)
+    table[table.threads > 2].to_csv(tmp_path / "b.csv", index=False)
+    (tmp_path / "other.csv").write_text("x,y\n1,2\n")  # not a bench table: ignored
+    assert analyze_main(["bench", str(tmp_path)]) == 0
+    sp = pd.read_csv(tmp_path / "bench_speedup.csv")
+    assert len(sp) == 12 and sp["speedup_eval"].max() == 4.0
+    assert "| 51807 | strips | 8 |" in (tmp_path / "bench_speedup.md").read_text()
+    img = mpimg.imread(tmp_path / "bench_speedup.png")
+    assert img.shape[0] > 200 and img.std() > 0.01
+
+
+def test_analyze_bench_refuses_a_folder_without_bench_tables(tmp_path, capsys):
+    assert analyze_main(["bench", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "sphflow-bench" in err
