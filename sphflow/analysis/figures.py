@@ -50,17 +50,42 @@ def speedup_figure(table, out=None, cores=None):
     for n, grp in sp.groupby("n_particles"):
         ax.plot(grp["threads"], grp["speedup"], "o-", label=f"{int(n)} particles")
         ae.plot(grp["threads"], grp["efficiency"], "o-", label=f"{int(n)} particles")
+    _speedup_axes(ax, ae, cores, "speedup (wall time of the time loop)", "parallel efficiency",
+                  "Speedup against threads")
+    return _save(fig, out)
+
+
+def _speedup_axes(ax, ae, cores, speedup_label, efficiency_label, title, log2_ticks=None):
+    """Labels, grid, legend and the core-count line of a speedup (``ax``) and efficiency
+    (``ae``) pair; with ``log2_ticks`` (thread counts), log2 thread axes and speedup axis."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, MaxNLocator, NullLocator
+
+    plain = FuncFormatter(lambda v, _: f"{v:g}")
     for a in (ax, ae):
         a.axvline(cores, color="grey", ls=":", label=f"{cores} cores")
         a.set_xlabel("threads")
+        if log2_ticks:
+            a.set_xscale("log", base=2)
+            a.xaxis.set_major_locator(FixedLocator(log2_ticks))
+            a.xaxis.set_major_formatter(plain)
+            a.xaxis.set_minor_locator(NullLocator())
+        else:
+            a.xaxis.set_major_locator(MaxNLocator(integer=True))
         a.grid(alpha=0.3)
-        a.legend()
-    ax.set_ylabel("speedup (wall time of the time loop)")
-    ae.set_ylabel("parallel efficiency")
+        a.legend(fontsize=8 if log2_ticks else None)
+    if log2_ticks:
+        low, high = ax.get_ylim()
+        ax.set_yscale("log", base=2)
+        ax.yaxis.set_major_locator(FixedLocator(
+            [2.0 ** k for k in range(int(np.floor(np.log2(min(max(low, 1e-3), 1.0)))),
+                                     int(np.log2(max(log2_ticks))) + 1)]))
+        ax.yaxis.set_major_formatter(plain)
+        ax.yaxis.set_minor_locator(NullLocator())
+    ax.set_ylabel(speedup_label)
+    ae.set_ylabel(efficiency_label)
     ae.set_ylim(0, 1.1)
-    ax.set_title("Speedup against threads")
+    ax.set_title(title)
     ae.set_title("Parallel efficiency")
-    return _save(fig, out)
 
 
 def bench_speedup(table):
@@ -89,8 +114,6 @@ def bench_speedup_figure(table, out=None, cores=None):
     """Speedup of one force evaluation against threads from a ``sphflow-bench`` table: one
     curve per size and strategy (medians, the fastest repeats dotted), the ideal line and the
     core count of the machine that ran it (its ``cores`` column, else this one's)."""
-    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
-
     sp = bench_speedup(table)
     if cores is None and "cores" in table and table["cores"].notna().any():
         cores = int(table["cores"].max())
@@ -103,28 +126,12 @@ def bench_speedup_figure(table, out=None, cores=None):
         ax.plot(grp["threads"], grp["speedup_eval_min"], ":", color=line.get_color())
         ae.plot(grp["threads"], grp["efficiency_eval"], "o-", color=line.get_color(),
                 label=f"{par}, {int(n)}")
-    ticks = sorted({int(t) for t in sp["threads"]})
-    plain = FuncFormatter(lambda v, _: f"{v:g}")
-    for a in (ax, ae):
-        a.axvline(cores, color="grey", ls=":", label=f"{cores} cores")
-        a.set_xlabel("threads")
-        a.set_xscale("log", base=2)
-        a.xaxis.set_major_locator(FixedLocator(ticks))
-        a.xaxis.set_major_formatter(plain)
-        a.xaxis.set_minor_locator(NullLocator())
-        a.grid(alpha=0.3)
-        a.legend(fontsize=8)
-    ax.set_yscale("log", base=2)
     low = min(sp["speedup_eval"].min(), sp["speedup_eval_min"].min(), 1.0)
-    ax.yaxis.set_major_locator(FixedLocator(
-        [2.0 ** k for k in range(int(np.floor(np.log2(low))), int(np.log2(max(ticks))) + 1)]))
-    ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_locator(NullLocator())
-    ax.set_ylabel("speedup of one force evaluation")
-    ae.set_ylabel("parallel efficiency (medians)")
-    ae.set_ylim(0, 1.1)
-    ax.set_title("sphflow-bench: speedup (dotted: fastest repeats)")
-    ae.set_title("Parallel efficiency")
+    ax.set_ylim(low / 1.1, tmax * 1.1)
+    _speedup_axes(ax, ae, cores, "speedup of one force evaluation",
+                  "parallel efficiency (medians)",
+                  "sphflow-bench: speedup (dotted: fastest repeats)",
+                  log2_ticks=sorted({int(t) for t in sp["threads"]}))
     return _save(fig, out)
 
 
