@@ -7,7 +7,8 @@ cell sort; ``w`` (float64, NW x N) holds work fields recomputed every step (not 
 
 # f: float fields. The cell sort gathers rows [0, REORDER_STEP) at the start of a step and rows
 # [0, REORDER_HALF) at the half step; the others are rewritten before they are read (X0..RHO0
-# by the predictor, DRHO by every evaluation), so they need not follow the particles.
+# by the half-step sort's predictor, DRHO by every evaluation), so they need not follow the
+# particles.
 X, Y, U, V, RHO, AX, AY, M, X0, Y0, U0, V0, RHO0, DRHO = range(14)
 NF = 14
 REORDER_STEP = 8  # X .. M: the state, and AX, AY (walls' and bodies' own accelerations)

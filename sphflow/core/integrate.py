@@ -9,51 +9,110 @@ With rates R^n = (a^n, D^n) evaluated at the start of the step:
               rho^{n+1} = rho^n (2 - e) / (2 + e),  e = -dt D^{n+1/2} / rho^{n+1/2}
 Second order with two force evaluations per step. (A plain kick-drift-kick that kicks density
 and velocity together with lagged rates is forward Euler on the acoustic pair and blows up.)
+
+Fewer passes over memory: the predictor is done inside the half-step cell sort (the keys are
+those of the predicted positions, and the gather into the new order writes the start-of-step
+copies and the half state in one pass, ``reorder_predict``), and the corrector computes the
+next step's limits as it goes (``corrector``). Both give bitwise the values of separate passes.
 """
+
+import math
 
 import numba as nb
 
-from .fields import AX, AY, DRHO, FLUID, KIND, M, RHO, RHO0, U, U0, V, V0, X, X0, Y, Y0
+from .cells import cell_of
+from .fields import (AX, AY, DRHO, FLUID, KIND, M, REORDER_HALF, RHO, RHO0, U, U0, V, V0,
+                     VMAX_MU, X, X0, Y, Y0)
 
 
 @nb.njit(parallel=True, cache=True)
-def predictor(f, ik, dt):
-    """Keep the start-of-step state and move every fluid particle to the half step."""
+def predicted_keys(f, ik, dt, x0, y0, inv_cs, ncx, ncy, keys):
+    """Cell of every particle at the half step (as ``cells.cell_keys``): fluid particles at
+    x + dt/2 u, the others where they are (walls stay, bodies are placed before)."""
     kind = ik[KIND]
     half = 0.5 * dt
     for i in nb.prange(f.shape[1]):
-        if kind[i] != FLUID:
-            continue
-        x, y, u, v, rho = f[X, i], f[Y, i], f[U, i], f[V, i], f[RHO, i]
-        f[X0, i] = x
-        f[Y0, i] = y
-        f[U0, i] = u
-        f[V0, i] = v
-        f[RHO0, i] = rho
-        f[X, i] = x + half * u
-        f[Y, i] = y + half * v
-        f[U, i] = u + half * f[AX, i]
-        f[V, i] = v + half * f[AY, i]
-        f[RHO, i] = rho + half * f[DRHO, i]
+        x = f[X, i]
+        y = f[Y, i]
+        if kind[i] == FLUID:
+            x = x + half * f[U, i]
+            y = y + half * f[V, i]
+        cx, cy = cell_of(x, y, x0, y0, inv_cs, ncx, ncy)
+        keys[i] = cy * ncx + cx
 
 
 @nb.njit(parallel=True, cache=True)
-def corrector(f, ik, dt):
-    """Full step of every fluid particle from the start-of-step state and half-step rates."""
-    kind = ik[KIND]
-    for i in nb.prange(f.shape[1]):
-        if kind[i] != FLUID:
+def reorder_predict(order, f_src, f_dst, i_src, i_dst, dt):
+    """The half-step gather into the cell order ``order`` with the predictor in it: every fluid
+    particle's start-of-step state goes to X0 .. RHO0 and its half state to X .. RHO; the
+    other particles' first REORDER_HALF rows are copied (as ``cells.reorder``)."""
+    half = 0.5 * dt
+    kind = i_src[KIND]
+    ni = i_src.shape[0]
+    for k in nb.prange(order.size):
+        o = order[k]
+        for a in range(ni):
+            i_dst[a, k] = i_src[a, o]
+        if kind[o] != FLUID:
+            for a in range(REORDER_HALF):
+                f_dst[a, k] = f_src[a, o]
             continue
-        u0 = f[U0, i]
-        v0 = f[V0, i]
-        u = u0 + dt * f[AX, i]
-        v = v0 + dt * f[AY, i]
-        f[U, i] = u
-        f[V, i] = v
-        f[X, i] = f[X0, i] + 0.5 * dt * (u0 + u)
-        f[Y, i] = f[Y0, i] + 0.5 * dt * (v0 + v)
-        e = -dt * f[DRHO, i] / f[RHO, i]
-        f[RHO, i] = f[RHO0, i] * (2.0 - e) / (2.0 + e)
+        x, y, u, v, rho = f_src[X, o], f_src[Y, o], f_src[U, o], f_src[V, o], f_src[RHO, o]
+        ax = f_src[AX, o]
+        ay = f_src[AY, o]
+        f_dst[X0, k] = x
+        f_dst[Y0, k] = y
+        f_dst[U0, k] = u
+        f_dst[V0, k] = v
+        f_dst[RHO0, k] = rho
+        f_dst[X, k] = x + half * u
+        f_dst[Y, k] = y + half * v
+        f_dst[U, k] = u + half * ax
+        f_dst[V, k] = v + half * ay
+        f_dst[RHO, k] = rho + half * f_src[DRHO, o]
+        f_dst[AX, k] = ax
+        f_dst[AY, k] = ay
+        f_dst[M, k] = f_src[M, o]
+
+
+@nb.njit(parallel=True, cache=True)
+def corrector(f, w, ik, dt, scratch):
+    """Full step of every fluid particle from the start-of-step state and half-step rates;
+    returns the limits of ``rates.step_limits`` at the new state (same fixed chunks of
+    ``scratch``, so the same values for any thread count)."""
+    n = f.shape[1]
+    kind = ik[KIND]
+    nchunk = scratch.shape[1]
+    size = (n + nchunk - 1) // nchunk
+    for c in nb.prange(nchunk):
+        vmax = 0.0
+        amax = 0.0
+        mmax = 0.0
+        for i in range(c * size, min((c + 1) * size, n)):
+            if kind[i] != FLUID:
+                continue
+            u0 = f[U0, i]
+            v0 = f[V0, i]
+            u = u0 + dt * f[AX, i]
+            v = v0 + dt * f[AY, i]
+            f[U, i] = u
+            f[V, i] = v
+            f[X, i] = f[X0, i] + 0.5 * dt * (u0 + u)
+            f[Y, i] = f[Y0, i] + 0.5 * dt * (v0 + v)
+            e = -dt * f[DRHO, i] / f[RHO, i]
+            rho = f[RHO0, i] * (2.0 - e) / (2.0 + e)
+            f[RHO, i] = rho
+            s2 = u ** 2 + v ** 2  # as rates.step_limits
+            a2 = f[AX, i] ** 2 + f[AY, i] ** 2
+            if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(rho)):
+                continue
+            vmax = max(vmax, s2)
+            amax = max(amax, a2)
+            mmax = max(mmax, w[VMAX_MU, i])
+        scratch[0, c] = vmax
+        scratch[1, c] = amax
+        scratch[2, c] = mmax
+    return math.sqrt(scratch[0].max()), math.sqrt(scratch[1].max()), scratch[2].max()
 
 
 @nb.njit(cache=True)

@@ -132,17 +132,28 @@ class Stepper:
                 p.kernel, self.use_delta, self.use_tensile, self.inv_wdx, p.gx, p.gy, p.rho0)
 
     # -- phases -------------------------------------------------------------------------
-    def sort(self, rows=REORDER_HALF):
-        """Counting-sort the particles by cell; the first ``rows`` float fields follow them."""
+    def sort(self, rows=REORDER_HALF, predict_dt=None):
+        """Counting-sort the particles by cell; the first ``rows`` float fields follow them.
+        With ``predict_dt`` this is the half-step sort with the fluid predictor in it: the
+        particles are sorted by their half-step cells and arrive there at the half state
+        (``integrate.reorder_predict``; the first REORDER_HALF rows)."""
         g = self.grid
-        cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
+        if predict_dt is None:
+            cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
+        else:
+            integrate.predicted_keys(self.f, self.ik, predict_dt, g.x0, g.y0, 1.0 / g.size,
+                                     g.nx, g.ny, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
         if not (self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and
                 self.sort_by_bands(threads)):
             cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
         self.in_cell_order = True
-        cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
+        if predict_dt is None:
+            cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
+        else:
+            integrate.reorder_predict(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp,
+                                      predict_dt)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
 
@@ -163,10 +174,11 @@ class Stepper:
         self._wall_pressure(*self._wall_args())
         self._fluid_rates(*self._rate_args(), *self._rate_extra)
 
-    def evaluate(self, rows=REORDER_HALF):
-        """Neighbour sort and all rates at the current state (one force evaluation)."""
+    def evaluate(self, rows=REORDER_HALF, predict_dt=None):
+        """Neighbour sort and all rates at the current state (one force evaluation); with
+        ``predict_dt``, at the half state the sort predicts (see ``sort``)."""
         t0 = time.perf_counter()
-        self.sort(rows)
+        self.sort(rows, predict_dt)
         t1 = time.perf_counter()
         self.compute_rates()
         t2 = time.perf_counter()
@@ -192,19 +204,19 @@ class Stepper:
 
     def step(self, dt):
         """One symplectic step of size dt (two force evaluations: at the start of the step and
-        at the half step); returns (vmax, amax, mumax) at the new state."""
+        at the half step, whose sort carries the fluid predictor); returns (vmax, amax, mumax)
+        at the new state. The neighbours phase includes the predictor; integration is the
+        corrector with the limits, and the body's predictor and corrector."""
         self.evaluate(REORDER_STEP)
         t0 = time.perf_counter()
-        integrate.predictor(self.f, self.ik, dt)
         if self.body is not None:
             self.body.predictor(self, dt)
         t1 = time.perf_counter()
-        self.evaluate()
+        self.evaluate(predict_dt=dt)
         t2 = time.perf_counter()
-        integrate.corrector(self.f, self.ik, dt)
+        self.limits = integrate.corrector(self.f, self.w, self.ik, dt, self.scratch)
         if self.body is not None:
             self.body.corrector(self, dt)
-        self.limits = rates.step_limits(self.f, self.w, self.ik, self.scratch)
         t3 = time.perf_counter()
         self.timers["integration"] += (t1 - t0) + (t3 - t2)
         self.evaluations += 2
