@@ -140,11 +140,10 @@ def _counts(key, text, least, many=True):
 
 
 def _check(args, sizes, parallels):
-    """Every option of the command line, before anything is built or timed: thread and step
+    """Every other option of the command line, before anything is built or timed: step
     counts, each case's config (scene, size, strategy, --set) and the CSV path."""
     from .cli import _check_writable, check_overrides
 
-    threads = _counts("--threads", args.threads, 1)
     for key in ("steps", "repeats", "warmup"):
         _counts(f"--{key}", str(getattr(args, key)), 0 if key == "warmup" else 1, many=False)
     if not sizes or not parallels:
@@ -157,7 +156,6 @@ def _check(args, sizes, parallels):
                              *args.set], multirun=False, output=False)
     if args.csv:
         _check_writable("--csv", args.csv)
-    return threads
 
 
 def _print_row(row):
@@ -187,14 +185,16 @@ def main(argv=None):
     from .cli import UsageError
 
     try:
-        threads = _check(args, sizes, parallels)
+        threads = _counts("--threads", args.threads, 1)
+        if "numba" not in sys.modules:  # before the checks, which import it
+            os.environ.setdefault("NUMBA_NUM_THREADS",
+                                  str(max(max(threads), os.cpu_count() or 1)))
+            if args.cold:
+                os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="sphflow-numba-")
+        _check(args, sizes, parallels)
     except UsageError as err:
         print(f"sphflow-bench: {err}", file=sys.stderr)
         return 2
-    if "numba" not in sys.modules:
-        os.environ.setdefault("NUMBA_NUM_THREADS", str(max(max(threads), os.cpu_count() or 1)))
-        if args.cold:
-            os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="sphflow-numba-")
     rows = bench(args.scene, sizes, threads, parallels, args.steps, args.warmup, args.repeats,
                  args.set)
     print(" ".join(f"{c:>12}" for c in COLUMNS), flush=True)

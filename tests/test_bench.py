@@ -53,3 +53,21 @@ def test_bench_csv_goes_into_a_new_folder(tmp_path):
                  "strips", "--steps", "1", "--warmup", "0", "--repeats", "1",
                  "--csv", str(out)]) == 0
     assert len(list(csv.DictReader(out.open()))) == 1
+
+
+def test_bench_sizes_numbas_thread_pool_before_anything_imports_numba(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    threads = (os.cpu_count() or 1) + 1  # more than Numba's default pool
+    program = ("import sys; from sphflow.bench import main; "
+               f"sys.exit(main(['--scene', 'hydrostatic', '--sizes', 'tiny', '--threads', "
+               f"'1,{threads}', '--parallel', 'strips', '--steps', '1', '--warmup', '0', "
+               f"'--repeats', '1', '--csv', {str(tmp_path / 'b.csv')!r}]))")
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_NUM_THREADS"}
+    done = subprocess.run([sys.executable, "-c", program], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    rows = list(csv.DictReader((tmp_path / "b.csv").open()))
+    assert [r["threads"] for r in rows] == ["1", str(threads)]
