@@ -16,13 +16,12 @@ copies and the half state in one pass, ``reorder_predict``), and the corrector c
 next step's limits as it goes (``corrector``). Both give bitwise the values of separate passes.
 """
 
-import math
-
 import numba as nb
 
 from .cells import cell_of
 from .fields import (AX, AY, DRHO, FLUID, KIND, M, REORDER_HALF, RHO, RHO0, U, U0, V, V0,
                      VMAX_MU, X, X0, Y, Y0)
+from .rates import NCHUNK, fold_limits, reduce_limits
 
 
 @nb.njit(parallel=True, cache=True)
@@ -82,9 +81,8 @@ def corrector(f, w, ik, dt, scratch):
     ``scratch``, so the same values for any thread count)."""
     n = f.shape[1]
     kind = ik[KIND]
-    nchunk = scratch.shape[1]
-    size = (n + nchunk - 1) // nchunk
-    for c in nb.prange(nchunk):
+    size = (n + NCHUNK - 1) // NCHUNK
+    for c in nb.prange(NCHUNK):
         vmax = 0.0
         amax = 0.0
         mmax = 0.0
@@ -102,17 +100,12 @@ def corrector(f, w, ik, dt, scratch):
             e = -dt * f[DRHO, i] / f[RHO, i]
             rho = f[RHO0, i] * (2.0 - e) / (2.0 + e)
             f[RHO, i] = rho
-            s2 = u ** 2 + v ** 2  # as rates.step_limits
-            a2 = f[AX, i] ** 2 + f[AY, i] ** 2
-            if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(rho)):
-                continue
-            vmax = max(vmax, s2)
-            amax = max(amax, a2)
-            mmax = max(mmax, w[VMAX_MU, i])
+            vmax, amax, mmax = fold_limits(vmax, amax, mmax, u, v, f[AX, i], f[AY, i], rho,
+                                           w[VMAX_MU, i])
         scratch[0, c] = vmax
         scratch[1, c] = amax
         scratch[2, c] = mmax
-    return math.sqrt(scratch[0].max()), math.sqrt(scratch[1].max()), scratch[2].max()
+    return reduce_limits(scratch)
 
 
 @nb.njit(cache=True)

@@ -188,6 +188,24 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
         w[VMAX_MU, i] = mumax
 
 
+@nb.njit(inline="always", cache=True)
+def fold_limits(vmax, amax, mmax, u, v, ax, ay, rho, mu):
+    """One fluid particle folded into the running squared speed, squared acceleration and
+    viscous |mu| maxima of the time-step limits; non-finite values are skipped (the stability
+    guard reports those)."""
+    s2 = u ** 2 + v ** 2
+    a2 = ax ** 2 + ay ** 2
+    if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(rho)):
+        return vmax, amax, mmax
+    return max(vmax, s2), max(amax, a2), max(mmax, mu)
+
+
+@nb.njit(inline="always", cache=True)
+def reduce_limits(scratch):
+    """(vmax, amax, mumax) from the per-chunk maxima in ``scratch`` (3, NCHUNK)."""
+    return math.sqrt(scratch[0].max()), math.sqrt(scratch[1].max()), scratch[2].max()
+
+
 @nb.njit(parallel=True, cache=True)
 def step_limits(f, w, ik, scratch):
     """Largest fluid speed, acceleration and viscous |mu| (for the time step), skipping
@@ -195,28 +213,19 @@ def step_limits(f, w, ik, scratch):
     chunks make the reduction independent of the thread count."""
     n = f.shape[1]
     kind = ik[KIND]
-    cv = scratch[0]
-    ca = scratch[1]
-    cm = scratch[2]
     size = (n + NCHUNK - 1) // NCHUNK
     for c in nb.prange(NCHUNK):
         vmax = 0.0
         amax = 0.0
         mmax = 0.0
         for i in range(c * size, min((c + 1) * size, n)):
-            if kind[i] != FLUID:
-                continue
-            s2 = f[U, i] ** 2 + f[V, i] ** 2
-            a2 = f[AX, i] ** 2 + f[AY, i] ** 2
-            if not (math.isfinite(s2) and math.isfinite(a2) and math.isfinite(f[RHO, i])):
-                continue
-            vmax = max(vmax, s2)
-            amax = max(amax, a2)
-            mmax = max(mmax, w[VMAX_MU, i])
-        cv[c] = vmax
-        ca[c] = amax
-        cm[c] = mmax
-    return math.sqrt(cv.max()), math.sqrt(ca.max()), cm.max()
+            if kind[i] == FLUID:
+                vmax, amax, mmax = fold_limits(vmax, amax, mmax, f[U, i], f[V, i], f[AX, i],
+                                               f[AY, i], f[RHO, i], w[VMAX_MU, i])
+        scratch[0, c] = vmax
+        scratch[1, c] = amax
+        scratch[2, c] = mmax
+    return reduce_limits(scratch)
 
 
 @nb.njit(parallel=True, cache=True)
