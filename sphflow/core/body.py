@@ -15,8 +15,7 @@ import numpy as np
 
 from .cells import cell_of, row_span
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, TR, U, V, X, Y
-from .kernels import SUPPORT
-from .rates import pair_terms
+from .rates import pair_constants, pair_terms
 
 
 @nb.njit(parallel=True, cache=True)
@@ -58,10 +57,7 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
-    inv_h = 1.0 / h
-    supp2 = (SUPPORT * h) ** 2
-    eta2 = 0.01 * h * h
-    visc = alpha * c0 * h
+    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
     for i in nb.prange(x.size):
         out[0, i] = 0.0
         out[1, i] = 0.0

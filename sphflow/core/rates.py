@@ -61,6 +61,19 @@ def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, t
     return fij, vdotr, coef, mu
 
 
+@nb.njit(inline="always", cache=True)
+def pair_constants(h, c0, alpha):
+    """1/h, the squared support, the eta^2 = 0.01 h^2 of mu_ij and the viscosity factor
+    alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) / (r^2 + eta^2)) of every pair loop."""
+    return 1.0 / h, (SUPPORT * h) ** 2, 0.01 * h * h, alpha * c0 * h
+
+
+@nb.njit(inline="always", cache=True)
+def diffusion_constants(h, c0, delta, rho0, gy):
+    """The density-diffusion factor 2 delta h c0 and d rho^H / d(depth) = -rho0 gy / c0^2."""
+    return 2.0 * delta * h * c0, -rho0 * gy / (c0 * c0)
+
+
 @nb.njit(parallel=True, cache=True)
 def fluid_pressure(f, w, ik, rho0, b, eps):
     """Pressure, p/rho^2 and the artificial stress R = eps max(-p, 0)/rho^2 of every fluid
@@ -139,12 +152,8 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
-    inv_h = 1.0 / h
-    supp2 = (SUPPORT * h) ** 2
-    eta2 = 0.01 * h * h
-    visc = alpha * c0 * h  # alpha c0 mu_ij = visc * (v_ij . x_ij) / (r^2 + eta^2)
-    diff = 2.0 * delta * h * c0
-    hydro = -rho0 * gy / (c0 * c0)  # d rho^H / d(depth)
+    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
+    diff, hydro = diffusion_constants(h, c0, delta, rho0, gy)
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue

@@ -22,8 +22,7 @@ import numpy as np
 
 from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
-from .kernels import SUPPORT
-from .rates import pair_terms
+from .rates import diffusion_constants, pair_constants, pair_terms
 
 
 def strip_rows(strip_factor):
@@ -131,12 +130,8 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
             f[AY, i] = gy
             f[DRHO, i] = 0.0
             w[VMAX_MU, i] = 0.0
-    inv_h = 1.0 / h
-    supp2 = (SUPPORT * h) ** 2
-    eta2 = 0.01 * h * h
-    visc = alpha * c0 * h
-    diff = 2.0 * delta * h * c0
-    hydro = -rho0 * gy / (c0 * c0)
+    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
+    diff, hydro = diffusion_constants(h, c0, delta, rho0, gy)
     nstrips = (ncy + rows - 1) // rows
     for colour in range(2):
         count = (nstrips - colour + 1) // 2
