@@ -14,7 +14,7 @@ from . import cells, integrate, rates, strips
 from .eos import tait_b
 from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
                      X0, Y, Y0)
-from .kernels import SUPPORT, WENDLAND, cubic_w, wendland_w
+from .kernels import SUPPORT, kernel_w
 
 PHASES = ("neighbours", "rates", "integration")
 # When the cell sort runs in parallel by bands of rows (cells.sort_by_bands) instead of serially
@@ -99,8 +99,7 @@ class Stepper:
             if params.dx <= 0.0:
                 raise ValueError("Params.dx (the particle spacing) is needed for the tensile "
                                  "correction")
-            kernel_w = wendland_w if params.kernel == WENDLAND else cubic_w
-            self.inv_wdx = 1.0 / kernel_w(params.dx, 1.0 / params.h)
+            self.inv_wdx = 1.0 / kernel_w(params.kernel, params.dx, 1.0 / params.h)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
