@@ -182,13 +182,12 @@ def main(argv=None):
     args = ap.parse_args(argv)
     sizes = [v for v in args.sizes.split(",") if v]
     parallels = [v for v in args.parallel.split(",") if v]
-    from .cli import UsageError
+    from .cli import UsageError, reserve_numba_threads
 
     try:
         threads = _counts("--threads", args.threads, 1)
         if "numba" not in sys.modules:  # before the checks, which import it
-            os.environ.setdefault("NUMBA_NUM_THREADS",
-                                  str(max(max(threads), os.cpu_count() or 1)))
+            reserve_numba_threads(max(threads))
             if args.cold:
                 os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="sphflow-numba-")
         _check(args, sizes, parallels)

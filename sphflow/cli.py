@@ -196,11 +196,16 @@ def max_threads(overrides):
     return best
 
 
-def size_numba_pool(overrides):
+def reserve_numba_threads(want):
+    """Size Numba's thread pool for ``want`` threads (at least the machine's cores) before
+    Numba is imported; a NUMBA_NUM_THREADS the user set, or an imported Numba, is left alone."""
     if "NUMBA_NUM_THREADS" in os.environ or "numba" in sys.modules:
         return
-    want = max(os.cpu_count() or 1, min(max_threads(overrides), 1024))  # the pool, not a use
-    os.environ["NUMBA_NUM_THREADS"] = str(want)
+    os.environ["NUMBA_NUM_THREADS"] = str(max(os.cpu_count() or 1, want))  # the pool, not a use
+
+
+def size_numba_pool(overrides):
+    reserve_numba_threads(min(max_threads(overrides), 1024))
 
 
 def _check_thread_budget(hc, threads):
