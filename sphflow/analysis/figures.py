@@ -23,20 +23,30 @@ def _save(fig, out):
 
 
 # -- speedup ------------------------------------------------------------------------------
+def _against_fewest_threads(frame, by, times, efficiency):
+    """Each group of ``by`` (in thread order) with speedup columns ``name = base time / time``
+    for every ``name: time column`` of ``times``, the base being the group's run on the fewest
+    threads, and ``efficiency = (name, speedup column)``: that speedup x fewest threads /
+    threads."""
+    import pandas as pd
+
+    out = []
+    for _, grp in frame.groupby(list(by), sort=True):
+        grp = grp.sort_values("threads", kind="stable")
+        base = grp.iloc[0]
+        grp = grp.assign(**{name: base[col] / grp[col] for name, col in times.items()})
+        name, col = efficiency
+        grp = grp.assign(**{name: grp[col] * base["threads"] / grp["threads"]})
+        out.append(grp)
+    return pd.concat(out, ignore_index=True) if out else frame.iloc[:0]
+
+
 def speedup(table):
     """Speedup and parallel efficiency against threads, per particle count, from the median
     wall time (time loop only) of the completed jobs."""
     med = median_by(table, ("n_particles", "threads"), "wall_time_s")
-    out = []
-    for n, grp in med.groupby("n_particles"):
-        base = grp[grp["threads"] == grp["threads"].min()]["wall_time_s"].iloc[0]
-        t0 = grp["threads"].min()
-        grp = grp.assign(speedup=base / grp["wall_time_s"])
-        grp = grp.assign(efficiency=grp["speedup"] * t0 / grp["threads"])
-        out.append(grp)
-    import pandas as pd
-
-    return pd.concat(out, ignore_index=True) if out else med
+    return _against_fewest_threads(med, ["n_particles"], {"speedup": "wall_time_s"},
+                                   ("efficiency", "speedup"))
 
 
 def speedup_figure(table, out=None, cores=None):
@@ -92,22 +102,11 @@ def bench_speedup(table):
     """Speedup of one force evaluation and of one step against threads, per size and strategy,
     from a ``sphflow-bench`` table: medians (``speedup_eval``, ``speedup_step``) and fastest
     repeats (``_min``), each against the same case's run on the fewest threads."""
-    import pandas as pd
-
     cols = ["n_particles", "parallel", "threads", "ms_per_eval", "ms_per_step",
             "ms_per_eval_min", "ms_per_step_min"]
-    out = []
-    for _, grp in table[cols].groupby(["n_particles", "parallel"], sort=True):
-        grp = grp.sort_values("threads")
-        base = grp.iloc[0]
-        grp = grp.assign(
-            speedup_eval=base["ms_per_eval"] / grp["ms_per_eval"],
-            speedup_step=base["ms_per_step"] / grp["ms_per_step"],
-            speedup_eval_min=base["ms_per_eval_min"] / grp["ms_per_eval_min"],
-            speedup_step_min=base["ms_per_step_min"] / grp["ms_per_step_min"])
-        grp = grp.assign(efficiency_eval=grp["speedup_eval"] * base["threads"] / grp["threads"])
-        out.append(grp)
-    return pd.concat(out, ignore_index=True) if out else table.iloc[:0]
+    times = {f"speedup_{k}": f"ms_per_{k}" for k in ("eval", "step", "eval_min", "step_min")}
+    return _against_fewest_threads(table[cols], ["n_particles", "parallel"], times,
+                                   ("efficiency_eval", "speedup_eval"))
 
 
 def bench_speedup_figure(table, out=None, cores=None):
