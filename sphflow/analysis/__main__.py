@@ -106,8 +106,8 @@ def bench_tables(directories):
     table."""
     import pandas as pd
 
-    need = {"n_particles", "parallel", "threads", "ms_per_eval", "ms_per_step",
-            "ms_per_eval_min", "ms_per_step_min"}
+    need = {"scene", "compile_s", "n_particles", "parallel", "threads", "ms_per_eval",
+            "ms_per_step", "ms_per_eval_min", "ms_per_step_min"}  # not bench_speedup.csv
     tables = []
     for d in directories:
         for path in sorted(Path(d).glob("*.csv")):

@@ -44,7 +44,8 @@ def _bench_table():
         for threads in (1, 2, 4, 8):
             eff = {1: 1.0, 2: 0.9, 4: 0.8, 8: 0.5}[threads]
             e = t1 / (threads * eff)
-            rows.append({"n_particles": n, "parallel": par, "threads": threads,
+            rows.append({"scene": "dam_break", "compile_s": 0.2, "n_particles": n,
+                         "parallel": par, "threads": threads,
                          "ms_per_eval": e, "ms_per_step": 2.1 * e, "ms_per_eval_min": 0.8 * e,
                          "ms_per_step_min": 1.6 * e, "cores": 16})
     return pd.DataFrame(rows)
@@ -66,7 +67,8 @@ def test_analyze_bench_writes_the_curve_from_every_bench_csv(tmp_path, capsys):
     table[table.threads <= 2].to_csv(tmp_path / "a.csv", index=False)
     table[table.threads > 2].to_csv(tmp_path / "b.csv", index=False)
     (tmp_path / "other.csv").write_text("x,y\n1,2\n")  # not a bench table: ignored
-    assert analyze_main(["bench", str(tmp_path)]) == 0
+    for _ in range(2):  # a second pass must not read the first one's bench_speedup.csv
+        assert analyze_main(["bench", str(tmp_path)]) == 0
     sp = pd.read_csv(tmp_path / "bench_speedup.csv")
     assert len(sp) == 12 and sp["speedup_eval"].max() == 4.0
     assert "| 51807 | strips | 8 |" in (tmp_path / "bench_speedup.md").read_text()
