@@ -42,7 +42,8 @@ hydra:
       Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability|remedies
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
       solver.c0, solver.alpha, solver.delta, solver.tensile, solver.rho0,
-      solver.parallel (strips|gather), solver.strip_factor. Files and their variables: README.
+      solver.parallel (strips|gather|blocks), solver.strip_factor, solver.block_width.
+      Files and their variables: README.
       Hydra's own options: sphflow --hydra-help
     template: |-
       ${hydra.help.header}

@@ -17,7 +17,7 @@ SIZE_PRESETS = {"tiny": 2_000, "small": 10_000, "medium": 51_800, "large": 200_0
 MIN_SIZE = 200
 MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
-PARALLEL_NAMES = ("gather", "strips")
+PARALLEL_NAMES = ("gather", "strips", "blocks")
 PROGRESS_MODES = ("auto", "bar", "log", "off")
 
 
@@ -66,8 +66,10 @@ class SolverConf:
     alpha: float = 0.1  # Monaghan artificial viscosity
     delta: float = 0.1  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
     rho0: float = 1000.0
-    parallel: str = "strips"  # strips (the paper's, the faster here) | gather (each particle sums)
+    parallel: str = "strips"  # strips (the paper's, the faster here) | gather (each particle
+    # sums) | blocks (strips cut into blocks of block_width cell columns: 4 colours)
     strip_factor: float = 1.5  # strips of height H > 2 s h
+    block_width: int = 8  # blocks: cell columns (of 2h) per block
     tensile: float = 0.0  # artificial stress eps under negative pressure (Monaghan 2000); 0 = off
 
 
@@ -224,6 +226,7 @@ class RunSpec:
     guard: dict
     config_yaml: str
     tensile: float = 0.0
+    block_width: int = 8
 
 
 def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
@@ -316,6 +319,8 @@ def validate(cfg) -> RunSpec:
     parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
     strip_factor = _number("solver.strip_factor", s.strip_factor, "a number from 1 to 8", 1.0,
                            8.0)
+    block_width = _number("solver.block_width", s.block_width, "a whole number from 2 to "
+                          "100000 (cell columns per block)", 2, 100_000, integer=True)
     tensile = _number("solver.tensile", s.tensile, "a number from 0 to 1 (0: off; 0.2 is "
                       "Monaghan's)", 0.0, 1.0)
     gd = cfg.guard
@@ -333,6 +338,6 @@ def validate(cfg) -> RunSpec:
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
-        strip_factor=strip_factor, tensile=tensile, guard=guard,
+        strip_factor=strip_factor, block_width=block_width, tensile=tensile, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
     )

@@ -120,7 +120,7 @@ def plan(spec: RunSpec):
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0, gy=-g,
                     cfl=spec.cfl, parallel=spec.parallel, strip_factor=spec.strip_factor,
-                    tensile=spec.tensile, dx=dx)
+                    block_width=spec.block_width, tensile=spec.tensile, dx=dx)
     return scene, dx, layers, params
 
 
@@ -273,6 +273,7 @@ def run(spec: RunSpec, out_dir) -> Outcome:
         "cfl": params.cfl,
         "parallel": params.parallel,
         "strip_factor": params.strip_factor,
+        "block_width": params.block_width,
         "t_end": t_end,
         "output_dt": out_dt,
         "status": "running",

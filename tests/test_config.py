@@ -43,6 +43,8 @@ def test_scene_names_come_from_conf():
     ("solver.tensile=-0.2", "solver.tensile"),
     ("solver.tensile=2", "solver.tensile"),
     ("solver.c0=-3", "solver.c0"),
+    ("solver.parallel=blocks solver.block_width=1", "solver.block_width"),
+    ("solver.block_width=100001", "solver.block_width"),
     ("output.progress=loud", "output.progress"),
     ("output.series_stride=0", "output.series_stride"),
     ("scene=dam_break scene.column_width=-1", "scene.column_width"),

@@ -72,14 +72,15 @@ def test_rates_are_identical_for_any_thread_count(threads, seed):
     out = []
     for t in (1, threads):
         numba.set_num_threads(t)
-        for parallel in ("gather", "strips"):
-            s = _block(parallel, seed=seed, n_side=20)
+        for parallel in ("gather", "strips", "blocks"):
+            s = _block(parallel, seed=seed, n_side=20, block_width=2)
             s.prepare()
             s.step(s.next_dt())
             out.append(s.f.copy())
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    np.testing.assert_array_equal(out[0], out[2])  # gather, 1 vs threads
-    np.testing.assert_array_equal(out[1], out[3])  # strips, 1 vs threads
+    np.testing.assert_array_equal(out[0], out[3])  # gather, 1 vs threads
+    np.testing.assert_array_equal(out[1], out[4])  # strips, 1 vs threads
+    np.testing.assert_array_equal(out[2], out[5])  # blocks, 1 vs threads
 
 
 @settings(max_examples=40, deadline=None)

@@ -8,7 +8,8 @@ from sphflow.run import EXIT_UNSTABLE, run
 
 @pytest.mark.parametrize("scene, parallel, tensile", [
     ("dam_break", "gather", 0.0), ("hydrostatic", "gather", 0.0), ("dam_break", "strips", 0.0),
-    ("wedge", "strips", 0.0), ("wedge", "strips", 0.2), ("dam_break", "gather", 0.2)])
+    ("wedge", "strips", 0.0), ("wedge", "strips", 0.2), ("dam_break", "gather", 0.2),
+    ("wedge", "blocks", 0.0)])
 def test_particles_are_bitwise_identical_for_one_and_two_threads(tmp_path, scene, parallel,
                                                                    tensile):
     data = []

@@ -8,5 +8,6 @@ alpha: 0.1         # Monaghan artificial viscosity
 delta: 0.1         # density diffusion (Molteni & Colagrossi 2009, hydrostatic part removed); 0 = off (the paper)
 rho0: 1000.0       # reference density, kg/m^3
 tensile: 0.0       # tensile correction: artificial stress eps under negative pressure (Monaghan 2000; 0.2 typical); 0 = off
-parallel: strips   # strips (the paper's: pairs once, strips by colour; the faster here) | gather (each particle sums its neighbours)
-strip_factor: 1.5  # strips: height H > 2 s h, i.e. floor(s) + 1 cell rows of 2h
+parallel: strips   # strips (the paper's: pairs once, strips by colour; the faster here) | gather (each particle sums its neighbours) | blocks (strips cut into blocks: 4 colours, more parallel work for many threads)
+strip_factor: 1.5  # strips and blocks: height H > 2 s h, i.e. floor(s) + 1 cell rows of 2h
+block_width: 8     # blocks: cell columns (of 2h) per block, at least 2

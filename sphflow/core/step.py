@@ -51,8 +51,9 @@ class Params:
     gx: float = 0.0
     gy: float = -9.81
     cfl: float = 0.25
-    parallel: str = "gather"  # gather | strips
+    parallel: str = "gather"  # gather | strips | blocks
     strip_factor: float = 1.5
+    block_width: int = 8  # blocks: cell columns per block (>= 2)
     tensile: float = 0.0  # artificial stress coefficient eps (Monaghan 2000); 0 = off
     dx: float = 0.0  # particle spacing (the tensile correction's W(dx)); needed when tensile > 0
 
@@ -103,14 +104,25 @@ class Stepper:
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
+        g = self.grid
+        rows = strips.strip_rows(params.strip_factor)
         if params.parallel == "strips":  # the strips loop also takes the rows per strip
-            rows = strips.strip_rows(params.strip_factor)
-            self._rate_extra = (rows, strips.strip_orders(self.grid.ny, rows))
+            self._rate_extra = (rows, strips.strip_orders(g.ny, rows))
             kernel = strips.fluid_rates_strips
+        elif params.parallel == "blocks":  # and its blocks, their weights and shares
+            cols = params.block_width
+            if cols < 2:
+                raise ValueError(f"Params.block_width must be at least 2 (got {cols})")
+            nblocks = ((g.ny + rows - 1) // rows) * ((g.nx + cols - 1) // cols)
+            self.cuts = np.zeros((4, numba.config.NUMBA_NUM_THREADS + 1), dtype=np.int64)
+            self._rate_extra = (rows, cols, *strips.block_orders(g.nx, g.ny, rows, cols),
+                                np.zeros(nblocks, dtype=np.int64), self.cuts)
+            kernel = strips.fluid_rates_blocks
         else:
             self._rate_extra = ()
             kernel = rates.fluid_rates
-        self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra,
+        threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
+        self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
                                        (13, 14, 15))
         self.body = body
         if body is not None:
@@ -171,7 +183,10 @@ class Stepper:
         p = self.params
         rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b, p.tensile)
         self._wall_pressure(*self._wall_args())
-        self._fluid_rates(*self._rate_args(), *self._rate_extra)
+        if self.params.parallel == "blocks":  # shared out to the threads in use
+            self._fluid_rates(*self._rate_args(), *self._rate_extra, numba.get_num_threads())
+        else:
+            self._fluid_rates(*self._rate_args(), *self._rate_extra)
 
     def evaluate(self, rows=REORDER_HALF, predict_dt=None):
         """Neighbour sort and all rates at the current state (one force evaluation); with

@@ -10,8 +10,17 @@ every particle receives its contributions in a fixed order (its lower neighbour 
 then its own), so results do not depend on the number of threads. Each strip is done by one
 thread in grid order (rows bottom-up, cells left to right, particles in sorted order).
 
+``blocks`` cuts each strip further into blocks of ``cols`` cell columns (cols >= 2) and runs
+four colours, (even row of blocks, even column), (even, odd), (odd, even), (odd, odd). A block
+writes to its own cells, the column to its right and the row above (one column wider on each
+side), so two blocks of one colour, at least one block apart in x or in y, never write the same
+particle. The colours run in that fixed order, so the results do not depend on the thread count
+either. With one block per strip (cols >= the grid's columns) this is the strip loop exactly;
+with more, each colour has about ``ncx / (2 cols)`` times as many independent pieces of work,
+which is what many threads need on a low, wide scene.
+
 Same equations as ``rates.fluid_rates``; only fluid particles receive rates (walls and bodies
-contribute to them). The strip layout depends only on the grid, never on the thread count.
+contribute to them). The layout depends only on the grid, never on the thread count.
 """
 
 import math
@@ -22,12 +31,29 @@ import numpy as np
 
 from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
+from .kernels import SUPPORT
 from .rates import diffusion_constants, pair_constants, pair_terms
 
 
 def strip_rows(strip_factor):
     """Cell rows per strip for the strip factor s: the least whole number above s."""
     return int(math.floor(strip_factor)) + 1
+
+
+def block_orders(ncx, ncy, rows, cols):
+    """The blocks of ``rows`` x ``cols`` cells by colour: ``(orders, counts)``, where
+    ``orders[c, :counts[c]]`` are the flat indices ``by * nbx + bx`` of colour
+    c = 2 (by % 2) + bx % 2 in grid order (rows of blocks bottom-up, left to right, so that a
+    run of them is a run of memory); padded with -1."""
+    nby = (ncy + rows - 1) // rows
+    nbx = (ncx + cols - 1) // cols
+    lists = [[by * nbx + bx for by in range(nby) for bx in range(nbx)
+              if 2 * (by % 2) + bx % 2 == colour] for colour in range(4)]
+    counts = np.array([len(b) for b in lists], dtype=np.int64)
+    orders = np.full((4, max(1, counts.max())), -1, dtype=np.int64)
+    for colour, blocks in enumerate(lists):
+        orders[colour, :len(blocks)] = blocks
+    return orders, counts
 
 
 def strip_orders(ncy, rows):
@@ -39,6 +65,50 @@ def strip_orders(ncy, rows):
     for colour, count in enumerate(counts):
         out[colour, :count] = spread_order(count) if count else []
     return out
+
+
+@nb.njit(parallel=True, cache=True)
+def block_weights(ik, cell_start, ncx, ncy, rows, cols, weights):
+    """Fluid particles in each block (flat index): the work a block brings, near enough, since
+    every pair the loop computes has a fluid particle in it."""
+    kind = ik[KIND]
+    nbx = (ncx + cols - 1) // cols
+    for b in nb.prange(weights.size):
+        by = b // nbx
+        bx = b - by * nbx
+        cx0 = bx * cols
+        cx1 = min(cx0 + cols, ncx)
+        fluid = 0
+        for cy in range(by * rows, min((by + 1) * rows, ncy)):  # one run of the sort per row
+            for i in range(cell_start[cy * ncx + cx0], cell_start[cy * ncx + cx1]):
+                if kind[i] == FLUID:
+                    fluid += 1
+        weights[b] = fluid
+
+
+@nb.njit(cache=True)
+def share_cuts(weights, orders, counts, threads, cuts):
+    """Share each colour's blocks out to ``threads`` threads: thread t takes the blocks
+    ``orders[c, cuts[c, t]:cuts[c, t + 1]]``, a run of consecutive entries of ``orders``
+    holding about 1 / threads of the colour's ``weights`` (each cut at the block edge nearest
+    to its share). Only who does what depends on the thread count; each block's sums, and so
+    the results, do not."""
+    for colour in range(4):
+        total = 0
+        for k in range(counts[colour]):
+            total += weights[orders[colour, k]]
+        cuts[colour, 0] = 0
+        t = 1
+        done = 0
+        for k in range(counts[colour]):
+            before = done
+            done += weights[orders[colour, k]]
+            while t < threads and done * threads >= t * total:
+                nearer_before = t * total - before * threads < done * threads - t * total
+                cuts[colour, t] = max(k if nearer_before else k + 1, cuts[colour, t - 1])
+                t += 1
+        for r in range(t, threads + 1):
+            cuts[colour, r] = counts[colour]
 
 
 @nb.njit(inline="always", cache=True)
@@ -84,13 +154,28 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx, 
             f[DRHO, j] -= g * (-drho) * mi / rhoi
 
 
-@nb.njit(inline="always", cache=True)
-def _strip(f, w, ik, cell_start, ncx, ncy, s, rows, inv_h, inv_wdx, supp2, eta2, visc, diff,
-           hydro, h, kernel, use_delta, tensile):
+@nb.njit(parallel=True, cache=True)
+def _start_rates(f, w, ik, h, c0, alpha, delta, gx, gy, rho0):
+    """Fluid rates start from gravity (walls keep their own motion); returns the pair loop's
+    constants (``rates.pair_constants`` and ``rates.diffusion_constants``). The strips loop
+    does the same inline: as a call it measured 1-1.5% slower on one thread."""
     kind = ik[KIND]
-    for cy in range(s * rows, min((s + 1) * rows, ncy)):
+    for i in nb.prange(f.shape[1]):
+        if kind[i] == FLUID:
+            f[AX, i] = gx
+            f[AY, i] = gy
+            f[DRHO, i] = 0.0
+            w[VMAX_MU, i] = 0.0
+    return pair_constants(h, c0, alpha) + diffusion_constants(h, c0, delta, rho0, gy)
+
+
+@nb.njit(inline="always", cache=True)
+def _block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, inv_h, inv_wdx, supp2, eta2,
+           visc, diff, hydro, h, kernel, use_delta, tensile):
+    kind = ik[KIND]
+    for cy in range(cy0, cy1):
         row = cy * ncx
-        for cx in range(ncx):
+        for cx in range(cx0, cx1):
             c = row + cx
             right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
             for i in range(cell_start[c], cell_start[c + 1]):
@@ -138,6 +223,77 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
         # strips differ in work (water below, air above): spread each thread's share over
         # the height; which thread takes which strip never changes the result
         for k in nb.prange(count):
-            s = orders[colour, k]
-            _strip(f, w, ik, cell_start, ncx, ncy, 2 * s + colour, rows, inv_h, inv_wdx, supp2,
-                   eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
+            s = 2 * orders[colour, k] + colour
+            _block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0, ncx,
+                   inv_h, inv_wdx, supp2, eta2, visc, diff, hydro, h, kernel, use_delta,
+                   tensile)
+
+
+@nb.njit(parallel=True, cache=True)
+def fluid_rates_blocks(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
+                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows, cols, orders,
+                       counts, weights, cuts, threads):
+    """``fluid_rates_strips`` over blocks of ``rows`` x ``cols`` cells in four colours:
+    ``orders, counts = block_orders(ncx, ncy, rows, cols)``, room for the ``block_weights``
+    (one per block) and for the ``share_cuts`` of the ``threads`` in use (shape
+    (4, threads + 1) or more). Each thread takes one run of blocks per colour."""
+    kernel = nb.literally(kernel)
+    use_delta = nb.literally(use_delta)
+    tensile = nb.literally(tensile)
+    inv_h, supp2, eta2, visc, diff, hydro = _start_rates(f, w, ik, h, c0, alpha, delta, gx,
+                                                         gy, rho0)
+    block_weights(ik, cell_start, ncx, ncy, rows, cols, weights)
+    share_cuts(weights, orders, counts, threads, cuts)
+    nbx = (ncx + cols - 1) // cols
+    for colour in range(4):
+        for t in nb.prange(threads):
+            for k in range(cuts[colour, t], cuts[colour, t + 1]):
+                b = orders[colour, k]
+                by = b // nbx
+                bx = b - by * nbx
+                _block(f, w, ik, cell_start, ncx, ncy, by * rows, min((by + 1) * rows, ncy),
+                       bx * cols, min((bx + 1) * cols, ncx), inv_h, inv_wdx, supp2, eta2,
+                       visc, diff, hydro, h, kernel, use_delta, tensile)
+
+
+@nb.njit(inline="always", cache=True)
+def _pairs_of(x, y, kind, i, j0, j1, supp2):
+    count = 0
+    for j in range(j0, j1):
+        if (kind[i] == FLUID or kind[j] == FLUID) and \
+                (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < supp2:
+            count += 1
+    return count
+
+
+@nb.njit(cache=True)
+def block_pairs(f, ik, cell_start, ncx, ncy, h, rows, cols, out):
+    """Pairs within the support, with at least one fluid particle, that each block's loop
+    computes (its work; ``out[b]`` for the flat block index b). Counting, not timing: this
+    says how evenly a layout can share out the pair loop."""
+    kind = ik[KIND]
+    x = f[X]
+    y = f[Y]
+    supp2 = (SUPPORT * h) ** 2
+    nbx = (ncx + cols - 1) // cols
+    out[:] = 0
+    for cy in range(ncy):
+        row = cy * ncx
+        for cx in range(ncx):
+            b = (cy // rows) * nbx + cx // cols
+            c = row + cx
+            right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            for i in range(cell_start[c], cell_start[c + 1]):
+                out[b] += _pairs_of(x, y, kind, i, i + 1, right_end, supp2)
+                if cy + 1 < ncy:
+                    j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
+                    out[b] += _pairs_of(x, y, kind, i, j0, j1, supp2)
+
+
+def shared_speedup(shares):
+    """The pair loop's speedup if its time were its work: ``shares`` holds, for each parallel
+    loop run in turn, the work of each thread's share; a loop lasts as long as its largest
+    share. An upper bound: memory bandwidth, launch costs and the serial parts are left out."""
+    total = sum(float(sum(s)) for s in shares)
+    longest = sum(float(max(s, default=0)) for s in shares)
+    return total / longest if longest > 0 else 1.0

@@ -1,5 +1,6 @@
 """The assembled step on more threads than this machine has cores: results must not depend on
-the thread count however many threads share the strips, the gather loop and the sort bands."""
+the thread count however many threads share the strips, the blocks, the gather loop and the sort
+bands."""
 
 import json
 import os
@@ -16,10 +17,11 @@ from sphflow.run import build, make_stepper
 step.BAND_SORT_WORK = 0  # the band-parallel sort at every thread count above 1
 out = {}
 for scene in ("dam_break", "wedge"):
-    for parallel in ("strips", "gather"):
+    for parallel in ("strips", "gather", "blocks"):
         for threads in (1, 3, 7):
             numba.set_num_threads(threads)
-            spec = run_spec([f"scene={scene}", "size=tiny", f"solver.parallel={parallel}"])
+            spec = run_spec([f"scene={scene}", "size=tiny", f"solver.parallel={parallel}",
+                             "solver.block_width=3"])
             sc, parts, params = build(spec)
             st, _ = make_stepper(sc, parts, params)
             st.prepare()
@@ -38,6 +40,6 @@ def test_steps_are_bitwise_identical_on_1_3_and_7_threads():
     assert done.returncode == 0, done.stderr[-2000:]
     digests = json.loads(done.stdout.strip().splitlines()[-1])
     for scene in ("dam_break", "wedge"):
-        for parallel in ("strips", "gather"):
+        for parallel in ("strips", "gather", "blocks"):
             got = {t: digests[f"{scene} {parallel} {t}"] for t in (1, 3, 7)}
             assert len(set(got.values())) == 1, (scene, parallel, got)

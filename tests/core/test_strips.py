@@ -2,13 +2,14 @@ import numba
 import numpy as np
 import pytest
 
-from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, WALL
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, WALL, X, Y
 from sphflow.core.step import Params, Stepper
 from sphflow.core.cells import spread_order
-from sphflow.core.strips import strip_rows
+from sphflow.core.strips import (block_orders, block_pairs, block_weights, share_cuts,
+                                 shared_speedup, strip_rows)
 
 
-def _block(parallel, seed=4, n_side=40, tensile=0.0):
+def _block(parallel, seed=4, n_side=40, tensile=0.0, block_width=3):
     """Jittered water over three wall rows with random velocities, gravity and diffusion."""
     rng = np.random.default_rng(seed)
     dx = 0.01
@@ -27,7 +28,7 @@ def _block(parallel, seed=4, n_side=40, tensile=0.0):
     v[kind == WALL] = 0.0
     rho = 1000.0 * (1 + rng.uniform(-0.005, 0.01, n))
     params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=0.1, parallel=parallel,
-                    tensile=tensile, dx=dx)
+                    tensile=tensile, dx=dx, block_width=block_width)
     box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.3)
     return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
 
@@ -48,9 +49,97 @@ def test_spread_order_visits_every_strip_once_and_shares_them_out_evenly():
         assert abs(first - lower / 2) <= 1
 
 
+def _footprint(ncx, ncy, rows, cols, b):
+    """The cells a block's half-stencil pair loop writes to: its own, the column to its right
+    and the row above it, one column wider on each side (clipped to the grid)."""
+    nbx = (ncx + cols - 1) // cols
+    by, bx = divmod(b, nbx)
+    cy0, cy1 = by * rows, min((by + 1) * rows, ncy)
+    cx0, cx1 = bx * cols, min((bx + 1) * cols, ncx)
+    cells = {(cx, cy) for cy in range(cy0, cy1) for cx in range(cx0, min(cx1 + 1, ncx))}
+    if cy1 < ncy:
+        cells |= {(cx, cy1) for cx in range(max(cx0 - 1, 0), min(cx1 + 1, ncx))}
+    return cells
+
+
+@pytest.mark.parametrize("ncx, ncy, rows, cols", [
+    (10, 9, 2, 2), (11, 7, 2, 3), (25, 20, 3, 8), (7, 5, 2, 100), (1, 6, 2, 1), (40, 3, 2, 5)])
+def test_blocks_of_one_colour_never_write_the_same_cell(ncx, ncy, rows, cols):
+    orders, counts = block_orders(ncx, ncy, rows, cols)
+    nblocks = ((ncx + cols - 1) // cols) * ((ncy + rows - 1) // rows)
+    seen = [b for c in range(4) for b in orders[c, :counts[c]]]
+    assert sorted(seen) == list(range(nblocks))  # every block once
+    assert (orders[counts[:, None] <= np.arange(orders.shape[1])] == -1).all()
+    for c in range(4):
+        written = set()
+        for b in orders[c, :counts[c]]:
+            cells = _footprint(ncx, ncy, rows, cols, b)
+            assert not cells & written, (c, b)
+            written |= cells
+
+
+@pytest.mark.parametrize("threads", [1, 2, 3, 8, 40])
+def test_share_cuts_give_every_block_once_in_runs_of_about_equal_weight(threads):
+    rng = np.random.default_rng(threads)
+    orders, counts = block_orders(30, 24, 2, 3)
+    weights = rng.integers(0, 50, orders.max() + 1)
+    cuts = np.zeros((4, threads + 1), dtype=np.int64)
+    share_cuts(weights, orders, counts, threads, cuts)
+    for c in range(4):
+        assert cuts[c, 0] == 0 and cuts[c, threads] == counts[c]
+        assert (np.diff(cuts[c]) >= 0).all()
+        mine = weights[orders[c, :counts[c]]]
+        shares = [mine[cuts[c, t]:cuts[c, t + 1]].sum() for t in range(threads)]
+        # each share is within one block's weight of an equal share
+        assert max(shares) <= mine.sum() / threads + mine.max()
+
+
+def test_block_weights_and_pairs_count_what_the_loop_sees():
+    st = _block("blocks")
+    st.prepare()
+    g = st.grid
+    rows, cols = 2, 3
+    nblocks = ((g.ny + rows - 1) // rows) * ((g.nx + cols - 1) // cols)
+    weights = np.zeros(nblocks, dtype=np.int64)
+    block_weights(st.ik, st.cell_start, g.nx, g.ny, rows, cols, weights)
+    fluid = st.ik[KIND] == FLUID
+    assert weights.sum() == fluid.sum()
+    pairs = np.zeros(nblocks, dtype=np.int64)
+    block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, st.params.h, rows, cols, pairs)
+    x, y = st.f[X], st.f[Y]
+    r2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
+    near = np.triu(r2 < (2.0 * st.params.h) ** 2, 1) & (fluid[:, None] | fluid[None, :])
+    assert pairs.sum() == near.sum()  # every pair with a fluid particle, once
+
+
+def test_shared_speedup_is_work_over_the_longest_shares():
+    assert shared_speedup([[5, 5]]) == 2.0
+    assert shared_speedup([[6, 2], [1, 3]]) == 12 / 9  # loops run in turn
+    assert shared_speedup([[4]]) == 1.0 and shared_speedup([[0, 0]]) == 1.0
+
+
+def test_blocks_as_wide_as_the_grid_are_the_strips_bitwise():
+    a, b = _block("strips"), _block("blocks", block_width=10_000)
+    for st in (a, b):
+        st.prepare()
+        for _ in range(3):
+            st.step(st.next_dt())
+    np.testing.assert_array_equal(a.f, b.f)
+
+
+def test_narrow_blocks_differ_from_strips_only_by_round_off():
+    a, b = _block("strips"), _block("blocks", block_width=2)
+    assert b.grid.nx > 4  # several blocks per strip, so the summation order does change
+    a.prepare()
+    b.prepare()
+    assert not np.array_equal(a.f, b.f)
+    np.testing.assert_allclose(b.f, a.f, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("parallel", ["strips", "blocks"])
 @pytest.mark.parametrize("tensile", [0.0, 0.2])
-def test_strips_agree_with_gather_to_round_off(tensile):
-    a, b = _block("gather", tensile=tensile), _block("strips", tensile=tensile)
+def test_strips_agree_with_gather_to_round_off(parallel, tensile):
+    a, b = _block("gather", tensile=tensile), _block(parallel, tensile=tensile)
     a.prepare()
     b.prepare()
     fluid = a.ik[KIND] == FLUID
@@ -64,12 +153,12 @@ def test_strips_agree_with_gather_to_round_off(tensile):
     np.testing.assert_allclose(b.f, a.f, rtol=1e-9, atol=1e-12)
 
 
-@pytest.mark.parametrize("threads", [2])
-def test_strips_are_bitwise_identical_for_any_thread_count(threads):
+@pytest.mark.parametrize("parallel", ["strips", "blocks"])
+def test_strips_are_bitwise_identical_for_any_thread_count(parallel):
     out = []
-    for t in (1, threads):
+    for t in (1, 2):
         numba.set_num_threads(min(t, numba.config.NUMBA_NUM_THREADS))
-        st = _block("strips")
+        st = _block(parallel)
         st.prepare()
         for _ in range(3):
             st.step(st.next_dt())
