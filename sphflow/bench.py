@@ -15,7 +15,11 @@ particle-steps and particle-evaluations per second (all particles, and fluid par
 walls cost little, and their share falls as N grows), pair interactions per second, mean
 neighbours, the bytes of particle arrays per particle, the process's peak RSS (of the whole
 process, which builds every case first: for memory per particle, bench one size at a time) and
-the cores this process may use (for reading a speedup curve measured elsewhere).
+the cores this process may use (for reading a speedup curve measured elsewhere), and
+``pair_loop_bound``: the speedup the pair loop could reach on that many threads if its time were
+its work, counted (not timed) from how the strategy shares out the pairs (``strips.shared_speedup``;
+strips and blocks: each colour's blocks; gather: the particles). ``--count`` prints only the
+counted columns, without timing, for thread counts this machine does not have.
 """
 
 import argparse
@@ -35,7 +39,10 @@ COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads", "co
            "ms_rates", "ms_integration", "ms_body",
            "mparticle_evals_per_s", "mparticle_steps_per_s", "mfluid_steps_per_s",
            "mpairs_per_s", "mean_neighbours", "array_bytes_per_particle", "peak_rss_mb",
-           "cores")
+           "cores", "pair_loop_bound")
+# --count: the columns that need no timing
+COUNT_COLUMNS = ("scene", "size", "parallel", "n_particles", "n_fluid", "threads",
+                 "mean_neighbours", "pair_loop_bound")
 
 
 class Case:
@@ -59,6 +66,62 @@ class Case:
             st.step(self.dt)
         self.stepper = st
         self.samples = {}  # threads -> list of (per_eval, per_step, phases)
+        self._neighbours = None
+
+    def neighbours(self):
+        """Neighbours within the support of every fluid particle (counted once, after the
+        warm-up steps)."""
+        if self._neighbours is None:
+            import numpy as np
+
+            from .core.rates import neighbour_count
+
+            st = self.stepper
+            g = st.grid
+            self._neighbours = np.zeros(st.n, dtype=np.int64)
+            neighbour_count(st.f, st.ik, st.cell_start, g.nx, g.ny, g.x0, g.y0, 1.0 / g.size,
+                            self.params.h, self._neighbours)
+        return self._neighbours
+
+    def pair_loop_bound(self, threads):
+        """``strips.shared_speedup`` of this case's pair loop on ``threads``, each thread's
+        share of the pairs as the loop deals them out: gather and strips, contiguous near-equal
+        runs of iterations (Numba's static schedule of a prange) over the particles or over
+        each colour's strips in visiting order; blocks, ``strips.share_cuts``."""
+        import numpy as np
+
+        from .core import strips
+
+        st, p = self.stepper, self.params
+        if p.parallel == "gather":
+            return strips.shared_speedup([[s.sum() for s in np.array_split(self.neighbours(),
+                                                                           threads)]])
+        g = st.grid
+        rows = strips.strip_rows(p.strip_factor)
+        cols = g.nx if p.parallel == "strips" else p.block_width
+        work = np.zeros(((g.ny + rows - 1) // rows) * ((g.nx + cols - 1) // cols),
+                        dtype=np.int64)
+        strips.block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, p.h, rows, cols, work)
+        if p.parallel == "strips":
+            orders = strips.strip_orders(g.ny, rows)
+            return strips.shared_speedup([
+                [s.sum() for s in np.array_split(work[2 * orders[c][orders[c] >= 0] + c],
+                                                 threads)] for c in range(2)])
+        orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
+        weights = np.zeros_like(work)
+        strips.block_weights(st.ik, st.cell_start, g.nx, g.ny, rows, cols, weights)
+        cuts = np.zeros((4, threads + 1), dtype=np.int64)
+        strips.share_cuts(weights, orders, counts, threads, cuts)
+        return strips.shared_speedup([[work[orders[c, cuts[c, t]:cuts[c, t + 1]]].sum()
+                                       for t in range(threads)] for c in range(4)])
+
+    def count_row(self, threads):
+        """The columns that need no timing (``COUNT_COLUMNS``) at ``threads``."""
+        st = self.stepper
+        return {"scene": self.scene, "size": self.size, "parallel": self.parallel,
+                "n_particles": st.n, "n_fluid": self.n_fluid, "threads": threads,
+                "mean_neighbours": int(self.neighbours().sum()) / self.n_fluid,
+                "pair_loop_bound": self.pair_loop_bound(threads)}
 
     def time(self, threads, steps):
         """One repeat at ``threads``: ``steps`` force evaluations, then ``steps`` steps."""
@@ -79,17 +142,9 @@ class Case:
         self.samples.setdefault(threads, []).append((per_eval, per_step, phases))
 
     def row(self, threads):
-        """Medians over the repeats at ``threads``."""
-        import numpy as np
-
-        from .core.rates import neighbour_count
-
+        """Medians over the repeats at ``threads``, and the counted columns."""
         st = self.stepper
-        counts = np.zeros(st.n, dtype=np.int64)
-        g = st.grid
-        neighbour_count(st.f, st.ik, st.cell_start, g.nx, g.ny, g.x0, g.y0, 1.0 / g.size,
-                        self.params.h, counts)
-        pairs = int(counts.sum())
+        pairs = int(self.neighbours().sum())
         runs = self.samples[threads]
         e = statistics.median(r[0] for r in runs)
         s = statistics.median(r[1] for r in runs)
@@ -97,26 +152,28 @@ class Case:
                                         st.order, st.cell_start, st.cell_start_old,
                                         st.cursor, st.band_bounds, st.band_n))
         return {
-            "scene": self.scene, "size": self.size, "parallel": self.parallel,
-            "n_particles": st.n, "n_fluid": self.n_fluid, "threads": threads,
+            **self.count_row(threads),
             "compile_s": self.compile_s, "ms_per_eval": 1e3 * e, "ms_per_step": 1e3 * s,
             "ms_per_eval_min": 1e3 * min(r[0] for r in runs),
             "ms_per_step_min": 1e3 * min(r[1] for r in runs),
             **{f"ms_{k}": 1e3 * statistics.median(r[2][k] for r in runs) for k in st.timers},
             "mparticle_evals_per_s": st.n / e / 1e6, "mparticle_steps_per_s": st.n / s / 1e6,
             "mfluid_steps_per_s": self.n_fluid / s / 1e6,
-            "mpairs_per_s": pairs / e / 1e6, "mean_neighbours": pairs / self.n_fluid,
+            "mpairs_per_s": pairs / e / 1e6,
             "array_bytes_per_particle": arrays / st.n,
             "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
             "cores": available_cores(),
         }
 
 
-def bench(scene, sizes, threads, parallels, steps, warmup, repeats, extra=()):
+def bench(scene, sizes, threads, parallels, steps, warmup, repeats, extra=(), count=False):
     """Rows of medians for every size x strategy x thread count. The repeats are interleaved
     (repeat 1 of every case, then repeat 2, ...) so that a noisy spell on a shared machine
-    falls on all cases alike; ratios between them are what to read."""
+    falls on all cases alike; ratios between them are what to read. With ``count``, only the
+    counted columns (``COUNT_COLUMNS``), and nothing is timed."""
     cases = [Case(scene, size, par, warmup, extra) for size in sizes for par in parallels]
+    if count:
+        return [case.count_row(t) for case in cases for t in threads]
     for _ in range(repeats):
         for case in cases:
             for t in threads:
@@ -158,8 +215,8 @@ def _check(args, sizes, parallels):
         _check_writable("--csv", args.csv)
 
 
-def _print_row(row):
-    cells = (row.get(c, "") for c in COLUMNS)  # ms_body only for scenes with a body
+def _print_row(row, columns):
+    cells = (row.get(c, "") for c in columns)  # ms_body only for scenes with a body
     print(" ".join(f"{v:>12.4g}" if isinstance(v, float) else f"{v!s:>12}" for v in cells),
           flush=True)
 
@@ -170,7 +227,7 @@ def main(argv=None):
     ap.add_argument("--sizes", default="51800", help="comma-separated sizes (presets or counts)")
     ap.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     ap.add_argument("--parallel", default="gather,strips",
-                    help="comma-separated strategies (solver.parallel): gather, strips")
+                    help="comma-separated strategies (solver.parallel): gather, strips, blocks")
     ap.add_argument("--steps", type=int, default=10, help="timed steps (and evaluations)")
     ap.add_argument("--warmup", type=int, default=3)
     ap.add_argument("--repeats", type=int, default=5)
@@ -179,6 +236,9 @@ def main(argv=None):
     ap.add_argument("--csv", default=None, help="write the table to this CSV file")
     ap.add_argument("--cold", action="store_true",
                     help="compile into an empty Numba cache (cold compile time)")
+    ap.add_argument("--count", action="store_true",
+                    help="time nothing: print the counted columns (pair_loop_bound) for any "
+                         "--threads, more than this machine has included")
     args = ap.parse_args(argv)
     sizes = [v for v in args.sizes.split(",") if v]
     parallels = [v for v in args.parallel.split(",") if v]
@@ -187,7 +247,7 @@ def main(argv=None):
     try:
         threads = _counts("--threads", args.threads, 1)
         if "numba" not in sys.modules:  # before the checks, which import it
-            reserve_numba_threads(max(threads))
+            reserve_numba_threads(1 if args.count else max(threads))
             if args.cold:
                 os.environ["NUMBA_CACHE_DIR"] = tempfile.mkdtemp(prefix="sphflow-numba-")
         _check(args, sizes, parallels)
@@ -195,11 +255,12 @@ def main(argv=None):
         print(f"sphflow-bench: {err}", file=sys.stderr)
         return 2
     rows = bench(args.scene, sizes, threads, parallels, args.steps, args.warmup, args.repeats,
-                 args.set)
-    print(" ".join(f"{c:>12}" for c in COLUMNS), flush=True)
+                 args.set, count=args.count)
+    columns = COUNT_COLUMNS if args.count else COLUMNS
+    print(" ".join(f"{c:>12}" for c in columns), flush=True)
     for row in rows:
-        _print_row(row)
-    for r in rows:
+        _print_row(row, columns)
+    for r in rows if not args.count else ():
         base = [b for b in rows if (b["size"], b["parallel"], b["threads"]) ==
                 (r["size"], r["parallel"], 1)]
         if base and r["threads"] > 1:
@@ -213,7 +274,7 @@ def main(argv=None):
         path = Path(args.csv)
         path.parent.mkdir(parents=True, exist_ok=True)
         with path.open("w", newline="") as fh:
-            writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+            writer = csv.DictWriter(fh, fieldnames=columns)
             writer.writeheader()
             writer.writerows(rows)
         print(f"wrote {path}")

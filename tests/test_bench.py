@@ -2,7 +2,7 @@ import csv
 
 import pytest
 
-from sphflow.bench import COLUMNS, bench, main
+from sphflow.bench import COLUMNS, COUNT_COLUMNS, bench, main
 
 
 def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_path, capsys):
@@ -19,6 +19,26 @@ def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_pa
         assert float(r["mfluid_steps_per_s"]) < float(r["mparticle_steps_per_s"])
     printed = capsys.readouterr().out
     assert "speedup tiny strips x2" in printed
+
+
+def test_bench_count_times_nothing_and_bounds_the_pair_loop(tmp_path, capsys, monkeypatch):
+    import sphflow.bench as bench_module
+
+    monkeypatch.setattr(bench_module.Case, "time", None)  # any timing would fail
+    out = tmp_path / "count.csv"
+    assert main(["--scene", "wedge", "--sizes", "tiny", "--parallel", "gather,strips,blocks",
+                 "--threads", "1,4,64", "--count", "--warmup", "0", "--csv", str(out),
+                 "--set", "solver.block_width=2"]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert set(rows[0]) == set(COUNT_COLUMNS)
+    bound = {(r["parallel"], int(r["threads"])): float(r["pair_loop_bound"]) for r in rows}
+    for par in ("gather", "strips", "blocks"):
+        assert bound[par, 1] == 1.0
+        assert 1.0 < bound[par, 4] <= 4.0 and bound[par, 4] <= bound[par, 64] <= 64.0
+    # the tiny wedge has 10 strips, 5 per colour: strips can never use more than 5 threads;
+    # blocks of 2 columns cut each strip in 13
+    assert bound["strips", 64] <= 5.0 < bound["blocks", 64]
+    assert "speedup" not in capsys.readouterr().out
 
 
 def test_bench_times_a_wedge_scene_with_its_body():
