@@ -113,10 +113,10 @@ class Stepper:
             cols = params.block_width
             if cols < 2:
                 raise ValueError(f"Params.block_width must be at least 2 (got {cols})")
-            nblocks = ((g.ny + rows - 1) // rows) * ((g.nx + cols - 1) // cols)
-            self.cuts = np.zeros((4, numba.config.NUMBA_NUM_THREADS + 1), dtype=np.int64)
-            self._rate_extra = (rows, cols, *strips.block_orders(g.nx, g.ny, rows, cols),
-                                np.zeros(nblocks, dtype=np.int64), self.cuts)
+            orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
+            weights = np.zeros(counts.sum(), dtype=np.int64)  # one per block
+            cuts = np.zeros((4, numba.config.NUMBA_NUM_THREADS + 1), dtype=np.int64)
+            self._rate_extra = (rows, cols, orders, counts, weights, cuts)
             kernel = strips.fluid_rates_blocks
         else:
             self._rate_extra = ()

@@ -67,19 +67,24 @@ def strip_orders(ncy, rows):
     return out
 
 
+@nb.njit(inline="always", cache=True)
+def _block_span(b, ncx, ncy, rows, cols):
+    """Cell rows cy0:cy1 and columns cx0:cx1 of the block with flat index b."""
+    nbx = (ncx + cols - 1) // cols
+    by = b // nbx
+    bx = b - by * nbx
+    return by * rows, min((by + 1) * rows, ncy), bx * cols, min((bx + 1) * cols, ncx)
+
+
 @nb.njit(parallel=True, cache=True)
 def block_weights(ik, cell_start, ncx, ncy, rows, cols, weights):
     """Fluid particles in each block (flat index): the work a block brings, near enough, since
     every pair the loop computes has a fluid particle in it."""
     kind = ik[KIND]
-    nbx = (ncx + cols - 1) // cols
     for b in nb.prange(weights.size):
-        by = b // nbx
-        bx = b - by * nbx
-        cx0 = bx * cols
-        cx1 = min(cx0 + cols, ncx)
+        cy0, cy1, cx0, cx1 = _block_span(b, ncx, ncy, rows, cols)
         fluid = 0
-        for cy in range(by * rows, min((by + 1) * rows, ncy)):  # one run of the sort per row
+        for cy in range(cy0, cy1):  # one run of the sort per row
             for i in range(cell_start[cy * ncx + cx0], cell_start[cy * ncx + cx1]):
                 if kind[i] == FLUID:
                     fluid += 1
@@ -244,16 +249,12 @@ def fluid_rates_blocks(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
                                                          gy, rho0)
     block_weights(ik, cell_start, ncx, ncy, rows, cols, weights)
     share_cuts(weights, orders, counts, threads, cuts)
-    nbx = (ncx + cols - 1) // cols
     for colour in range(4):
         for t in nb.prange(threads):
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
-                b = orders[colour, k]
-                by = b // nbx
-                bx = b - by * nbx
-                _block(f, w, ik, cell_start, ncx, ncy, by * rows, min((by + 1) * rows, ncy),
-                       bx * cols, min((bx + 1) * cols, ncx), inv_h, inv_wdx, supp2, eta2,
-                       visc, diff, hydro, h, kernel, use_delta, tensile)
+                cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
+                _block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, inv_h, inv_wdx,
+                       supp2, eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
 
 
 @nb.njit(inline="always", cache=True)
