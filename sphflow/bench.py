@@ -67,6 +67,7 @@ class Case:
         self.stepper = st
         self.samples = {}  # threads -> list of (per_eval, per_step, phases)
         self._neighbours = None
+        self._block_work = None
 
     def neighbours(self):
         """Neighbours within the support of every fluid particle (counted once, after the
@@ -83,6 +84,28 @@ class Case:
                             self.params.h, self._neighbours)
         return self._neighbours
 
+    def block_work(self):
+        """Strips and blocks: (pairs, fluid particles) of every block (``strips.block_pairs``,
+        ``strips.block_weights``), the grid's blocks and the visiting orders; counted once,
+        after the warm-up steps."""
+        if self._block_work is None:
+            import numpy as np
+
+            from .core import strips
+
+            st, p = self.stepper, self.params
+            g = st.grid
+            rows = strips.strip_rows(p.strip_factor)
+            cols = g.nx if p.parallel == "strips" else p.block_width
+            orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
+            pairs = np.zeros(counts.sum(), dtype=np.int64)
+            strips.block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, p.h, rows, cols, pairs)
+            weights = np.zeros_like(pairs)
+            strips.block_weights(st.ik, st.cell_start, g.nx, g.ny, rows, cols, weights)
+            self._block_work = (pairs, weights, orders, counts,
+                                strips.strip_orders(g.ny, rows))
+        return self._block_work
+
     def pair_loop_bound(self, threads):
         """``strips.shared_speedup`` of this case's pair loop on ``threads``, each thread's
         share of the pairs as the loop deals them out: gather and strips, contiguous near-equal
@@ -92,24 +115,15 @@ class Case:
 
         from .core import strips
 
-        st, p = self.stepper, self.params
-        if p.parallel == "gather":
+        if self.params.parallel == "gather":
             return strips.shared_speedup([[s.sum() for s in np.array_split(self.neighbours(),
                                                                            threads)]])
-        g = st.grid
-        rows = strips.strip_rows(p.strip_factor)
-        cols = g.nx if p.parallel == "strips" else p.block_width
-        work = np.zeros(((g.ny + rows - 1) // rows) * ((g.nx + cols - 1) // cols),
-                        dtype=np.int64)
-        strips.block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, p.h, rows, cols, work)
-        if p.parallel == "strips":
-            orders = strips.strip_orders(g.ny, rows)
+        work, weights, orders, counts, strip_orders = self.block_work()
+        if self.params.parallel == "strips":  # strip 2 k + c is the k-th of colour c
             return strips.shared_speedup([
-                [s.sum() for s in np.array_split(work[2 * orders[c][orders[c] >= 0] + c],
-                                                 threads)] for c in range(2)])
-        orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
-        weights = np.zeros_like(work)
-        strips.block_weights(st.ik, st.cell_start, g.nx, g.ny, rows, cols, weights)
+                [s.sum() for s in np.array_split(
+                    work[2 * strip_orders[c][strip_orders[c] >= 0] + c], threads)]
+                for c in range(2)])
         cuts = np.zeros((4, threads + 1), dtype=np.int64)
         strips.share_cuts(weights, orders, counts, threads, cuts)
         return strips.shared_speedup([[work[orders[c, cuts[c, t]:cuts[c, t + 1]]].sum()
