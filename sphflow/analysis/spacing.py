@@ -11,39 +11,42 @@ fraction under negative pressure. Distances are in units of the run's dx.
 import numba as nb
 import numpy as np
 
+from ..core.cells import cell_of, counting_sort, row_span
+
 CLUMPED = 0.7  # nearest fluid neighbour closer than this many dx: paired or clumped
 
 
 @nb.njit(cache=True)
 def nearest_distance(x, y, cell):
     """Distance from every point to its nearest other point (inf if none within ``cell``),
-    by a cell grid of size ``cell``; serial, deterministic."""
+    by the core's cell sort on a grid of size ``cell``; serial, deterministic."""
     n = x.size
     out = np.full(n, np.inf)
     if n == 0:
         return out
     x0 = x.min()
     y0 = y.min()
-    nx = int((x.max() - x0) / cell) + 1
-    ny = int((y.max() - y0) / cell) + 1
-    cx = np.empty(n, dtype=np.int64)
-    cy = np.empty(n, dtype=np.int64)
+    inv = 1.0 / cell
+    nx = int((x.max() - x0) * inv) + 1
+    ny = int((y.max() - y0) * inv) + 1
+    keys = np.empty(n, dtype=np.int64)
     for i in range(n):
-        cx[i] = int((x[i] - x0) / cell)
-        cy[i] = int((y[i] - y0) / cell)
-    order = np.argsort(cy * nx + cx, kind="mergesort")
-    start = np.searchsorted((cy * nx + cx)[order], np.arange(nx * ny + 1))
+        cx, cy = cell_of(x[i], y[i], x0, y0, inv, nx, ny)
+        keys[i] = cy * nx + cx
+    start = np.empty(nx * ny + 1, dtype=np.int64)
+    order = np.empty(n, dtype=np.int64)
+    counting_sort(keys, start, np.empty(nx * ny, dtype=np.int64), order)
     for i in range(n):
+        cy, cx = divmod(keys[i], nx)
         best = np.inf
-        for ry in range(max(cy[i] - 1, 0), min(cy[i] + 2, ny)):
-            for rx in range(max(cx[i] - 1, 0), min(cx[i] + 2, nx)):
-                c = ry * nx + rx
-                for k in range(start[c], start[c + 1]):
-                    j = order[k]
-                    if j != i:
-                        d = (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2
-                        if d < best:
-                            best = d
+        for ry in range(max(cy - 1, 0), min(cy + 2, ny)):
+            j0, j1 = row_span(start, nx, ry, cx)
+            for k in range(j0, j1):
+                j = order[k]
+                if j != i:
+                    d = (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2
+                    if d < best:
+                        best = d
         if best <= cell * cell:
             out[i] = np.sqrt(best)
     return out
