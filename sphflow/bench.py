@@ -78,10 +78,9 @@ class Case:
             from .core.rates import neighbour_count
 
             st = self.stepper
-            g = st.grid
             self._neighbours = np.zeros(st.n, dtype=np.int64)
-            neighbour_count(st.f, st.ik, st.cell_start, g.nx, g.ny, g.x0, g.y0, 1.0 / g.size,
-                            self.params.h, self._neighbours)
+            neighbour_count(st.f, st.ik, st.cell_start, st.grid, self.params.h,
+                            self._neighbours)
         return self._neighbours
 
     def block_work(self):

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from sphflow.config import ConfigError, compose_config, validate
 from sphflow.core.cells import Grid, band_bounds, counting_sort, sort_by_bands
 from sphflow.core.kernels import CUBIC, SUPPORT, WENDLAND, kernel_f, kernel_w
+from tests.helpers import same_on_thread_counts
 
 
 @numba.njit
@@ -69,18 +70,16 @@ def test_kernel_is_positive_decreasing_and_compact(kernel, q, h):
 def test_rates_are_identical_for_any_thread_count(threads, seed):
     from tests.core.test_strips import _block
 
-    out = []
-    for t in (1, threads):
-        numba.set_num_threads(t)
+    def one_step():
+        out = []
         for parallel in ("gather", "strips", "blocks"):
             s = _block(parallel, seed=seed, n_side=20, block_width=2)
             s.prepare()
             s.step(s.next_dt())
             out.append(s.f.copy())
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    np.testing.assert_array_equal(out[0], out[3])  # gather, 1 vs threads
-    np.testing.assert_array_equal(out[1], out[4])  # strips, 1 vs threads
-    np.testing.assert_array_equal(out[2], out[5])  # blocks, 1 vs threads
+        return tuple(out)
+
+    same_on_thread_counts(one_step, (1, threads))
 
 
 @settings(max_examples=40, deadline=None)
@@ -88,7 +87,7 @@ def test_rates_are_identical_for_any_thread_count(threads, seed):
        move=st.floats(0.0, 2.5), bands=st.integers(1, 5), seed=st.integers(0, 2**31))
 def test_band_parallel_sort_is_the_serial_sort_or_declines(nx, ny, n, move, bands, seed):
     rng = np.random.default_rng(seed)
-    grid = Grid(0.0, 0.0, nx * 0.1, ny * 0.1, 0.1)
+    grid = Grid.over(0.0, 0.0, nx * 0.1, ny * 0.1, 0.1)
 
     def keys_of(x, y):
         cx = np.clip((x / grid.size).astype(np.int64), 0, grid.nx - 1)

@@ -11,7 +11,7 @@ fraction under negative pressure. Distances are in units of the run's dx.
 import numba as nb
 import numpy as np
 
-from ..core.cells import cell_of, counting_sort, row_span
+from ..core.cells import Grid, cell_of, counting_sort, row_span
 
 CLUMPED = 0.7  # nearest fluid neighbour closer than this many dx: paired or clumped
 
@@ -29,9 +29,10 @@ def nearest_distance(x, y, cell):
     inv = 1.0 / cell
     nx = int((x.max() - x0) * inv) + 1
     ny = int((y.max() - y0) * inv) + 1
+    grid = Grid(nx, ny, x0, y0, cell, inv)
     keys = np.empty(n, dtype=np.int64)
     for i in range(n):
-        cx, cy = cell_of(x[i], y[i], x0, y0, inv, nx, ny)
+        cx, cy = cell_of(x[i], y[i], grid)
         keys[i] = cy * nx + cx
     start = np.empty(nx * ny + 1, dtype=np.int64)
     order = np.empty(n, dtype=np.int64)

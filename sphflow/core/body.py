@@ -15,7 +15,7 @@ import numpy as np
 
 from .cells import cell_of, row_span
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, TR, U, V, X, Y
-from .rates import pair_constants, pair_terms
+from .rates import pair_loop, pair_terms
 
 
 @nb.njit(parallel=True, cache=True)
@@ -43,8 +43,7 @@ def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alp
 
 
 @nb.njit(parallel=True, cache=True)
-def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, kernel, tensile,
-                inv_wdx, out):
+def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, out):
     """Fluid force on every body particle into out[0] (x) and out[1] (y); zero elsewhere."""
     kernel = nb.literally(kernel)
     tensile = nb.literally(tensile)
@@ -57,7 +56,8 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
-    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
+    lc = pair_loop(c)
+    ncx = grid.nx
     for i in nb.prange(x.size):
         out[0, i] = 0.0
         out[1, i] = 0.0
@@ -65,10 +65,10 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
             continue
         xi = x[i]
         yi = y[i]
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
+        cx, cy = cell_of(xi, yi, grid)
         fx = 0.0
         fy = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
             j0, j1 = row_span(cell_start, ncx, ry, cx)
             for j in range(j0, j1):
                 if kind[j] != FLUID:
@@ -76,11 +76,11 @@ def body_forces(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, ke
                 dx = xi - x[j]
                 dy = yi - y[j]
                 r2 = dx * dx + dy * dy
-                if r2 >= supp2:
+                if r2 >= lc.supp2:
                     continue
                 fij, _, coef, _ = pair_terms(kernel, tensile, r2, dx, dy, u[i] - u[j],
                                              v[i] - v[j], pr[i], pr[j], rho[i], rho[j], tr[i],
-                                             tr[j], inv_h, inv_wdx, eta2, visc, h)
+                                             tr[j], lc)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
         out[0, i] = m[i] * fx
@@ -139,13 +139,12 @@ class RigidBody:
         from .step import specialise
 
         self.out = np.zeros((2, stepper.n))
-        self._forces = specialise(body_forces, self._force_args(stepper), (12, 13))
+        self._forces = specialise(body_forces, self._force_args(stepper), ("kernel", "tensile"))
         self.place(stepper)
 
     def _force_args(self, stepper):
-        p = stepper.params
-        return (stepper.f, stepper.w, stepper.ik, *stepper._grid_args(), p.h, p.c0, p.alpha,
-                p.kernel, stepper.use_tensile, stepper.inv_wdx, self.out)
+        return (stepper.f, stepper.w, stepper.ik, stepper.cell_start, stepper.grid,
+                stepper.constants, stepper.params.kernel, stepper.use_tensile, self.out)
 
     # dynamics --------------------------------------------------------------------------
     def evaluate(self, stepper):

@@ -17,21 +17,26 @@ most one to cells that differ by at most one, so neighbour lists stay exact; it 
 distance checks if many particles leave the box.
 """
 
+from collections import namedtuple
+
 import numba as nb
 import numpy as np
 
 from .fields import X, Y
 
 
-class Grid:
-    """Cell grid over a fixed box: origin, cell size and cell counts."""
+class Grid(namedtuple("Grid", "nx ny x0 y0 size inv_size")):
+    """Cell grid over a fixed box: cell counts, origin, cell size and its inverse. A named
+    tuple, so compiled loops take the whole grid as one argument and read it by name."""
 
-    def __init__(self, xmin, ymin, xmax, ymax, cell_size):
-        self.x0 = float(xmin)
-        self.y0 = float(ymin)
-        self.size = float(cell_size)
-        self.nx = max(1, int(np.ceil((xmax - xmin) / cell_size)))
-        self.ny = max(1, int(np.ceil((ymax - ymin) / cell_size)))
+    __slots__ = ()
+
+    @classmethod
+    def over(cls, xmin, ymin, xmax, ymax, cell_size):
+        """The grid of cells of ``cell_size`` covering the box [xmin, xmax] x [ymin, ymax]."""
+        nx = max(1, int(np.ceil((xmax - xmin) / cell_size)))
+        ny = max(1, int(np.ceil((ymax - ymin) / cell_size)))
+        return cls(nx, ny, float(xmin), float(ymin), float(cell_size), 1.0 / cell_size)
 
     @property
     def ncells(self):
@@ -39,29 +44,29 @@ class Grid:
 
 
 @nb.njit(inline="always", cache=True)
-def cell_of(x, y, x0, y0, inv_cs, ncx, ncy):
+def cell_of(x, y, grid):
     """Cell (cx, cy) of a point, clamped into the grid."""
-    cx = min(max(int((x - x0) * inv_cs), 0), ncx - 1)
-    cy = min(max(int((y - y0) * inv_cs), 0), ncy - 1)
+    cx = min(max(int((x - grid.x0) * grid.inv_size), 0), grid.nx - 1)
+    cy = min(max(int((y - grid.y0) * grid.inv_size), 0), grid.ny - 1)
     return cx, cy
 
 
 @nb.njit(inline="always", cache=True)
 def row_span(cell_start, ncx, ry, cx):
     """Sorted-index range [j0, j1) of the cells cx - 1 .. cx + 1 of row ry (one contiguous
-    block of memory); loop ry over cy - 1 .. cy + 1 for the full 3 x 3 stencil."""
+    range of memory); loop ry over cy - 1 .. cy + 1 for the full 3 x 3 stencil."""
     row = ry * ncx
     return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, ncx - 1) + 1]
 
 
 @nb.njit(parallel=True, cache=True)
-def cell_keys(f, x0, y0, inv_cs, ncx, ncy, keys):
+def cell_keys(f, grid, keys):
     """Row-major cell index of every particle (clamped into the grid)."""
     x = f[X]
     y = f[Y]
     for i in nb.prange(x.size):
-        cx, cy = cell_of(x[i], y[i], x0, y0, inv_cs, ncx, ncy)
-        keys[i] = cy * ncx + cx
+        cx, cy = cell_of(x[i], y[i], grid)
+        keys[i] = cy * grid.nx + cx
 
 
 @nb.njit(cache=True)
@@ -84,9 +89,9 @@ def counting_sort(keys, cell_start, cursor, order):
 
 
 def spread_order(count):
-    """The numbers 0 .. count - 1 in van der Corput (bit-reversed) order: any contiguous block
+    """The numbers 0 .. count - 1 in van der Corput (bit-reversed) order: any contiguous run
     of the sequence samples the whole range evenly. Parallel loops visit strips in this
-    order, so each thread's share (a contiguous block of iterations) mixes water (below) and air
+    order, so each thread's share (a contiguous run of iterations) mixes water (below) and air
     (above). Which thread takes which strip never changes a result."""
     bits = max(1, int(count - 1).bit_length())
     seq = [int(format(j, f"0{bits}b")[::-1], 2) for j in range(1 << bits)]

@@ -25,7 +25,7 @@ from .rates import NCHUNK, fold_limits, reduce_limits
 
 
 @nb.njit(parallel=True, cache=True)
-def predicted_keys(f, ik, dt, x0, y0, inv_cs, ncx, ncy, keys):
+def predicted_keys(f, ik, dt, grid, keys):
     """Cell of every particle at the half step (as ``cells.cell_keys``): fluid particles at
     x + dt/2 u, the others where they are (walls stay, bodies are placed before)."""
     kind = ik[KIND]
@@ -36,8 +36,8 @@ def predicted_keys(f, ik, dt, x0, y0, inv_cs, ncx, ncy, keys):
         if kind[i] == FLUID:
             x = x + half * f[U, i]
             y = y + half * f[V, i]
-        cx, cy = cell_of(x, y, x0, y0, inv_cs, ncx, ncy)
-        keys[i] = cy * ncx + cx
+        cx, cy = cell_of(x, y, grid)
+        keys[i] = cy * grid.nx + cx
 
 
 @nb.njit(parallel=True, cache=True)

@@ -21,14 +21,18 @@ a short-range repulsion that stops particles pairing and clumping under tension 
 jets, the wake of a decelerating body). R is zero for walls and bodies.
 
 The kernel id and the density-diffusion and tensile-correction switches are compile-time
-literals (``numba.literally``): each combination is compiled (and cached) once, and what a scene
-does not use is not in its loop. Every sum runs over the neighbours in the fixed sorted order,
-so results do not depend on the number of threads.
+literals (``numba.literally``), passed by name (``step.specialise``): each combination is
+compiled (and cached) once, and what a scene does not use is not in its loop. The grid
+(``cells.Grid``) and the run's constants (``Constants``) are named tuples, read by name in the
+loops. Every sum runs over the neighbours in the fixed sorted order, so results do not depend on
+the number of threads.
 """
 
 import math
+from collections import namedtuple
 
 import numba as nb
+
 from .cells import cell_of, row_span
 from .eos import density, pressure
 from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, X, Y
@@ -36,51 +40,59 @@ from .kernels import SUPPORT, kernel_f, kernel_w
 
 NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
 
+Constants = namedtuple("Constants", "h c0 rho0 b alpha delta gx gy eps inv_wdx")
+Constants.__doc__ = """The constants every compiled pass of a run reads (SI units): smoothing
+length h, sound speed c0, reference density rho0, Tait stiffness B, artificial viscosity alpha,
+density diffusion delta, gravity (gx, gy), the tensile coefficient eps and 1/W(dx) of the
+tensile correction (0 when it is off)."""
+
+PairLoop = namedtuple("PairLoop", "h inv_h supp2 eta2 visc diff hydro inv_wdx")
+PairLoop.__doc__ = """The derived constants of every pair loop (``pair_loop``)."""
+
 
 @nb.njit(inline="always", cache=True)
-def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, inv_h,
-               inv_wdx, eta2, visc, h):
+def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, lc):
     """The shared terms of one pair within the support: the gradient factor f_ij, v_ij . x_ij,
     the momentum coefficient p_i/rho_i^2 + p_j/rho_j^2 [+ (R_i + R_j) f^4] + Pi_ij and mu_ij
-    (0 if receding). ``tensile`` is a literal: without it the kernel value is never computed."""
+    (0 if receding); ``lc`` is the loop's ``PairLoop``. ``tensile`` is a literal: without it
+    the kernel value is never computed."""
     r = math.sqrt(r2)
-    fij = kernel_f(kernel, r, inv_h)
+    fij = kernel_f(kernel, r, lc.inv_h)
     vdotr = du * dx + dv * dy
     coef = pri + prj
     if tensile:
         rsum = tri + trj
         if rsum > 0.0:
-            ratio = kernel_w(kernel, r, inv_h) * inv_wdx
+            ratio = kernel_w(kernel, r, lc.inv_h) * lc.inv_wdx
             ratio *= ratio
             coef += rsum * ratio * ratio
     mu = 0.0
     if vdotr < 0.0:
-        q = vdotr / (r2 + eta2)  # mu_ij / h
-        coef -= visc * q / (0.5 * (rhoi + rhoj))
-        mu = -h * q
+        q = vdotr / (r2 + lc.eta2)  # mu_ij / h
+        coef -= lc.visc * q / (0.5 * (rhoi + rhoj))
+        mu = -lc.h * q
     return fij, vdotr, coef, mu
 
 
 @nb.njit(inline="always", cache=True)
-def pair_constants(h, c0, alpha):
-    """1/h, the squared support, the eta^2 = 0.01 h^2 of mu_ij and the viscosity factor
-    alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) / (r^2 + eta^2)) of every pair loop."""
-    return 1.0 / h, (SUPPORT * h) ** 2, 0.01 * h * h, alpha * c0 * h
-
-
-@nb.njit(inline="always", cache=True)
-def diffusion_constants(h, c0, delta, rho0, gy):
-    """The density-diffusion factor 2 delta h c0 and d rho^H / d(depth) = -rho0 gy / c0^2."""
-    return 2.0 * delta * h * c0, -rho0 * gy / (c0 * c0)
+def pair_loop(c):
+    """``PairLoop`` of the ``Constants`` c: h, 1/h, the squared support, the eta^2 = 0.01 h^2
+    of mu_ij, the viscosity factor alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) /
+    (r^2 + eta^2)), the density-diffusion factor 2 delta h c0, d rho^H / d(depth) =
+    -rho0 gy / c0^2 and 1/W(dx)."""
+    h = c.h
+    return PairLoop(h, 1.0 / h, (SUPPORT * h) ** 2, 0.01 * h * h, c.alpha * c.c0 * h,
+                    2.0 * c.delta * h * c.c0, -c.rho0 * c.gy / (c.c0 * c.c0), c.inv_wdx)
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_pressure(f, w, ik, rho0, b, eps):
+def fluid_pressure(f, w, ik, c):
     """Pressure, p/rho^2 and the artificial stress R = eps max(-p, 0)/rho^2 of every fluid
     particle, once per step; R = 0 on walls and bodies (``w`` is not reordered with the
     particles, so every slot is rewritten)."""
     rho = f[RHO]
     kind = ik[KIND]
+    rho0, b, eps = c.rho0, c.b, c.eps
     for i in nb.prange(rho.size):
         if kind[i] == FLUID:
             p = pressure(rho[i], rho0, b)
@@ -93,7 +105,7 @@ def fluid_pressure(f, w, ik, rho0, b, eps):
 
 
 @nb.njit(parallel=True, cache=True)
-def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx, gy, rho0, b):
+def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
     """Adami et al. (2012) pressure of every wall and body particle from its fluid neighbours."""
     kernel = nb.literally(kernel)
     x = f[X]
@@ -101,8 +113,10 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
     rho = f[RHO]
     kind = ik[KIND]
     p = w[P]
-    inv_h = 1.0 / h
-    supp2 = (SUPPORT * h) ** 2
+    ncx = grid.nx
+    gx, gy, rho0, b = c.gx, c.gy, c.rho0, c.b
+    inv_h = 1.0 / c.h
+    supp2 = (SUPPORT * c.h) ** 2
     for i in nb.prange(x.size):
         if kind[i] == FLUID:
             continue
@@ -111,10 +125,10 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
         # gravity minus the wall particle's own acceleration (Adami et al. 2012, eq. 27)
         bx = gx - f[AX, i]
         by = gy - f[AY, i]
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
+        cx, cy = cell_of(xi, yi, grid)
         sw = 0.0
         sp = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
             j0, j1 = row_span(cell_start, ncx, ry, cx)
             for j in range(j0, j1):
                 if kind[j] != FLUID:
@@ -137,8 +151,7 @@ def wall_pressure(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, kernel, gx,
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                kernel, use_delta, tensile, inv_wdx, gx, gy, rho0):
+def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
@@ -152,8 +165,9 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
-    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
-    diff, hydro = diffusion_constants(h, c0, delta, rho0, gy)
+    lc = pair_loop(c)
+    ncx = grid.nx
+    supp2 = lc.supp2
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue
@@ -164,12 +178,12 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
         rhoi = rho[i]
         pri = pr[i]
         tri = tr[i]
-        cx, cy = cell_of(xi, yi, x0, y0, inv_cs, ncx, ncy)
+        cx, cy = cell_of(xi, yi, grid)
         ax = 0.0
         ay = 0.0
         dr = 0.0
         mumax = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
+        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
             j0, j1 = row_span(cell_start, ncx, ry, cx)
             for j in range(j0, j1):
                 dx = xi - x[j]
@@ -179,7 +193,7 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
                     continue
                 fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - u[j],
                                                   vi - v[j], pri, pr[j], rhoi, rho[j], tri,
-                                                  tr[j], inv_h, inv_wdx, eta2, visc, h)
+                                                  tr[j], lc)
                 mj = m[j]
                 mf = mj * fij
                 dr += mf * vdotr
@@ -189,10 +203,10 @@ def fluid_rates(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, de
                 ay -= coef * mf * dy
                 if use_delta:
                     if kind[j] == FLUID:
-                        drho = rho[j] - rhoi - hydro * dy
-                        dr -= diff * drho * fij * r2 / (r2 + eta2) * mj / rho[j]
-        f[AX, i] = ax + gx
-        f[AY, i] = ay + gy
+                        drho = rho[j] - rhoi - lc.hydro * dy
+                        dr -= lc.diff * drho * fij * r2 / (r2 + lc.eta2) * mj / rho[j]
+        f[AX, i] = ax + c.gx
+        f[AY, i] = ay + c.gy
         f[DRHO, i] = dr
         w[VMAX_MU, i] = mumax
 
@@ -238,7 +252,7 @@ def step_limits(f, w, ik, scratch):
 
 
 @nb.njit(parallel=True, cache=True)
-def neighbour_count(f, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, counts):
+def neighbour_count(f, ik, cell_start, grid, h, counts):
     """Number of neighbours within the support (itself excluded) of every fluid particle:
     the pair interactions one gather evaluation computes (for benchmarks)."""
     x = f[X]
@@ -249,10 +263,10 @@ def neighbour_count(f, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, counts):
         counts[i] = 0
         if kind[i] != FLUID:
             continue
-        cx, cy = cell_of(x[i], y[i], x0, y0, inv_cs, ncx, ncy)
+        cx, cy = cell_of(x[i], y[i], grid)
         c = 0
-        for ry in range(max(cy - 1, 0), min(cy + 2, ncy)):
-            j0, j1 = row_span(cell_start, ncx, ry, cx)
+        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
+            j0, j1 = row_span(cell_start, grid.nx, ry, cx)
             for j in range(j0, j1):
                 if j != i and (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < supp2:
                     c += 1

@@ -4,6 +4,7 @@
 the Numba functions in order. It takes plain numbers (``Params``), never a config object.
 """
 
+import inspect
 import time
 from dataclasses import dataclass
 
@@ -24,14 +25,21 @@ PHASES = ("neighbours", "rates", "integration")
 BAND_SORT_WORK = 20_000
 
 
-def specialise(dispatcher, args, literal_positions):
-    """Compile (or load from cache) ``dispatcher`` for ``args`` with the arguments at
-    ``literal_positions`` as compile-time literals, and return the compiled entry point.
+def specialise(dispatcher, args, literals):
+    """Compile (or load from cache) ``dispatcher`` for the positional ``args`` with the
+    parameters named in ``literals`` as compile-time literals, and return the compiled entry
+    point (call it with the same arguments).
 
     Calling the entry point skips Numba's dispatch, which for ``numba.literally`` arguments
-    would otherwise retry a compilation on every call."""
+    would otherwise retry a compilation on every call. The literals are found by name in the
+    kernel's signature, so a change of that signature cannot silently shift them."""
+    names = list(inspect.signature(dispatcher.py_func).parameters)
+    if len(args) != len(names) or not set(literals) <= set(names):
+        raise TypeError(f"{dispatcher.__name__}{tuple(names)} cannot take {len(args)} "
+                        f"arguments with the literals {tuple(literals)}")
     types = [numba.typeof(a) for a in args]
-    for k in literal_positions:
+    for name in literals:
+        k = names.index(name)
         types[k] = numba.types.literal(args[k])
     sig = tuple(types)
     dispatcher.compile(sig)
@@ -40,22 +48,23 @@ def specialise(dispatcher, args, literal_positions):
 
 @dataclass(frozen=True)
 class Params:
-    """Numerical parameters of one run (SI units)."""
+    """Numerical parameters of one run (SI units). No defaults: the config (``conf/``) is the
+    one place that sets them."""
 
     h: float
     c0: float
-    rho0: float = 1000.0
-    alpha: float = 0.02
-    delta: float = 0.0
-    kernel: int = 1
-    gx: float = 0.0
-    gy: float = -9.81
-    cfl: float = 0.25
-    parallel: str = "gather"  # gather | strips | blocks
-    strip_factor: float = 1.5
-    block_width: int = 8  # blocks: cell columns per block (>= 2)
-    tensile: float = 0.0  # artificial stress coefficient eps (Monaghan 2000); 0 = off
-    dx: float = 0.0  # particle spacing (the tensile correction's W(dx)); needed when tensile > 0
+    rho0: float
+    alpha: float  # Monaghan artificial viscosity
+    delta: float  # density diffusion; 0 = off
+    kernel: int  # kernels.WENDLAND or kernels.CUBIC
+    gx: float
+    gy: float
+    cfl: float
+    parallel: str  # gather | strips | blocks
+    strip_factor: float
+    block_width: int  # blocks: cell columns per block (>= 2)
+    tensile: float  # artificial stress coefficient eps (Monaghan 2000); 0 = off
+    dx: float  # particle spacing (the tensile correction's W(dx))
 
     @property
     def b(self):
@@ -63,7 +72,8 @@ class Params:
 
 
 class Stepper:
-    """Advance a particle set by kick-drift-kick steps with adaptive dt.
+    """Advance a particle set by symplectic steps (``integrate``: predictor, half-step rates,
+    corrector; two force evaluations a step) with adaptive dt.
 
     Particles are stored in cell order; ``pid`` maps each sorted slot to the particle's
     original index, and ``snapshot`` returns fields in the original order.
@@ -82,7 +92,7 @@ class Stepper:
             self.f[row] = val
         self.ik[KIND] = kind
         self.ik[PID] = np.arange(n)
-        self.grid = cells.Grid(*box, SUPPORT * params.h)
+        self.grid = cells.Grid.over(*box, SUPPORT * params.h)
         self.keys = np.zeros(n, dtype=np.int64)
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
@@ -101,9 +111,13 @@ class Stepper:
                 raise ValueError("Params.dx (the particle spacing) is needed for the tensile "
                                  "correction")
             self.inv_wdx = 1.0 / kernel_w(params.kernel, params.dx, 1.0 / params.h)
+        self.constants = rates.Constants(
+            h=params.h, c0=params.c0, rho0=params.rho0, b=params.b, alpha=params.alpha,
+            delta=params.delta, gx=params.gx, gy=params.gy, eps=params.tensile,
+            inv_wdx=self.inv_wdx)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
-        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), (10,))
+        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
         g = self.grid
         rows = strips.strip_rows(params.strip_factor)
         if params.parallel == "strips":  # the strips loop also takes the rows per strip
@@ -123,24 +137,18 @@ class Stepper:
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
         self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
-                                       (13, 14, 15))
+                                       ("kernel", "use_delta", "tensile"))
         self.body = body
         if body is not None:
             body.bind(self)
 
-    def _grid_args(self):
-        g = self.grid
-        return (self.cell_start, g.nx, g.ny, g.x0, g.y0, 1.0 / g.size)
-
     def _wall_args(self):
-        p = self.params
-        return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.kernel, p.gx, p.gy,
-                p.rho0, p.b)
+        return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
+                self.params.kernel)
 
     def _rate_args(self):
-        p = self.params
-        return (self.f, self.w, self.ik, *self._grid_args(), p.h, p.c0, p.alpha, p.delta,
-                p.kernel, self.use_delta, self.use_tensile, self.inv_wdx, p.gx, p.gy, p.rho0)
+        return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
+                self.params.kernel, self.use_delta, self.use_tensile)
 
     # -- phases -------------------------------------------------------------------------
     def sort(self, rows=REORDER_HALF, predict_dt=None):
@@ -148,12 +156,10 @@ class Stepper:
         With ``predict_dt`` this is the half-step sort with the fluid predictor in it: the
         particles are sorted by their half-step cells and arrive there at the half state
         (``integrate.reorder_predict``; the first REORDER_HALF rows)."""
-        g = self.grid
         if predict_dt is None:
-            cells.cell_keys(self.f, g.x0, g.y0, 1.0 / g.size, g.nx, g.ny, self.keys)
+            cells.cell_keys(self.f, self.grid, self.keys)
         else:
-            integrate.predicted_keys(self.f, self.ik, predict_dt, g.x0, g.y0, 1.0 / g.size,
-                                     g.nx, g.ny, self.keys)
+            integrate.predicted_keys(self.f, self.ik, predict_dt, self.grid, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
         if not (self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and
@@ -180,8 +186,7 @@ class Stepper:
                                    self.order)
 
     def compute_rates(self):
-        p = self.params
-        rates.fluid_pressure(self.f, self.w, self.ik, p.rho0, p.b, p.tensile)
+        rates.fluid_pressure(self.f, self.w, self.ik, self.constants)
         self._wall_pressure(*self._wall_args())
         if self.params.parallel == "blocks":  # shared out to the threads in use
             self._fluid_rates(*self._rate_args(), *self._rate_extra, numba.get_num_threads())

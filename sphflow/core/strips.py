@@ -32,7 +32,7 @@ import numpy as np
 from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
-from .rates import diffusion_constants, pair_constants, pair_terms
+from .rates import pair_loop, pair_terms
 
 
 def strip_rows(strip_factor):
@@ -117,8 +117,9 @@ def share_cuts(weights, orders, counts, threads, cuts):
 
 
 @nb.njit(inline="always", cache=True)
-def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx, supp2, eta2,
-          visc, diff, hydro, h, kernel, use_delta, tensile):
+def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_delta, tensile):
+    """One pair (i, j) of the half stencil, applied to both particles (to fluid ones only);
+    particle i's fields are passed in, read once for all its pairs."""
     x = f[X]
     y = f[Y]
     kj = kind[j]
@@ -127,12 +128,11 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx, 
     dx = xi - x[j]
     dy = yi - y[j]
     r2 = dx * dx + dy * dy
-    if r2 >= supp2:
+    if r2 >= lc.supp2:
         return
     rhoj = f[RHO, j]
     fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - f[U, j], vi - f[V, j],
-                                      pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], inv_h, inv_wdx,
-                                      eta2, visc, h)
+                                      pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], lc)
     mi = f[M, i]
     mj = f[M, j]
     gx = coef * fij * dx
@@ -153,17 +153,16 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx, 
             w[VMAX_MU, j] = mu
     if use_delta:
         if both:
-            g = diff * fij * r2 / (r2 + eta2)
-            drho = rhoj - rhoi - hydro * dy
+            g = lc.diff * fij * r2 / (r2 + lc.eta2)
+            drho = rhoj - rhoi - lc.hydro * dy
             f[DRHO, i] -= g * drho * mj / rhoj
             f[DRHO, j] -= g * (-drho) * mi / rhoi
 
 
 @nb.njit(parallel=True, cache=True)
-def _start_rates(f, w, ik, h, c0, alpha, delta, gx, gy, rho0):
-    """Fluid rates start from gravity (walls keep their own motion); returns the pair loop's
-    constants (``rates.pair_constants`` and ``rates.diffusion_constants``). The strips loop
-    does the same inline: as a call it measured 1-1.5% slower on one thread."""
+def _start_rates(f, w, ik, gx, gy):
+    """Fluid rates start from gravity (walls keep their own motion). The strips loop does the
+    same inline: as a call it measured 1-1.5% slower on one thread."""
     kind = ik[KIND]
     for i in nb.prange(f.shape[1]):
         if kind[i] == FLUID:
@@ -171,12 +170,12 @@ def _start_rates(f, w, ik, h, c0, alpha, delta, gx, gy, rho0):
             f[AY, i] = gy
             f[DRHO, i] = 0.0
             w[VMAX_MU, i] = 0.0
-    return pair_constants(h, c0, alpha) + diffusion_constants(h, c0, delta, rho0, gy)
 
 
 @nb.njit(inline="always", cache=True)
-def _block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, inv_h, inv_wdx, supp2, eta2,
-           visc, diff, hydro, h, kernel, use_delta, tensile):
+def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, lc, kernel, use_delta,
+                tensile):
+    """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order."""
     kind = ik[KIND]
     for cy in range(cy0, cy1):
         row = cy * ncx
@@ -193,19 +192,17 @@ def _block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, inv_h, inv_wdx, s
                 pri = w[PR, i]
                 tri = w[TR, i]
                 for j in range(i + 1, right_end):
-                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h, inv_wdx,
-                          supp2, eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
+                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
+                          use_delta, tensile)
                 if cy + 1 < ncy:
                     j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
                     for j in range(j0, j1):
-                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, inv_h,
-                              inv_wdx, supp2, eta2, visc, diff, hydro, h, kernel, use_delta,
-                              tensile)
+                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
+                              use_delta, tensile)
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows, orders):
+def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, rows, orders):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
     strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows`` and
     ``orders = strip_orders(ncy, rows)``)."""
@@ -214,14 +211,15 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
     tensile = nb.literally(tensile)
     n = f.shape[1]
     kind = ik[KIND]
+    gx, gy = c.gx, c.gy
     for i in nb.prange(n):  # fluid rates start from gravity; walls keep their own motion
         if kind[i] == FLUID:
             f[AX, i] = gx
             f[AY, i] = gy
             f[DRHO, i] = 0.0
             w[VMAX_MU, i] = 0.0
-    inv_h, supp2, eta2, visc = pair_constants(h, c0, alpha)
-    diff, hydro = diffusion_constants(h, c0, delta, rho0, gy)
+    lc = pair_loop(c)
+    ncx, ncy = grid.nx, grid.ny
     nstrips = (ncy + rows - 1) // rows
     for colour in range(2):
         count = (nstrips - colour + 1) // 2
@@ -229,15 +227,13 @@ def fluid_rates_strips(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
         # the height; which thread takes which strip never changes the result
         for k in nb.prange(count):
             s = 2 * orders[colour, k] + colour
-            _block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0, ncx,
-                   inv_h, inv_wdx, supp2, eta2, visc, diff, hydro, h, kernel, use_delta,
-                   tensile)
+            _cell_block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0,
+                        ncx, lc, kernel, use_delta, tensile)
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates_blocks(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, alpha, delta,
-                       kernel, use_delta, tensile, inv_wdx, gx, gy, rho0, rows, cols, orders,
-                       counts, weights, cuts, threads):
+def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, rows, cols,
+                       orders, counts, weights, cuts, threads):
     """``fluid_rates_strips`` over blocks of ``rows`` x ``cols`` cells in four colours:
     ``orders, counts = block_orders(ncx, ncy, rows, cols)``, room for the ``block_weights``
     (one per block) and for the ``share_cuts`` of the ``threads`` in use (shape
@@ -245,16 +241,19 @@ def fluid_rates_blocks(f, w, ik, cell_start, ncx, ncy, x0, y0, inv_cs, h, c0, al
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
-    inv_h, supp2, eta2, visc, diff, hydro = _start_rates(f, w, ik, h, c0, alpha, delta, gx,
-                                                         gy, rho0)
+    _start_rates(f, w, ik, c.gx, c.gy)
+    # built here, as in the strips loop: returned by _start_rates, the named tuple made
+    # Numba's parfor lowering of the loop below fail (NameError: PairLoop, Numba 0.68)
+    lc = pair_loop(c)
+    ncx, ncy = grid.nx, grid.ny
     block_weights(ik, cell_start, ncx, ncy, rows, cols, weights)
     share_cuts(weights, orders, counts, threads, cuts)
     for colour in range(4):
         for t in nb.prange(threads):
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
-                _block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, inv_h, inv_wdx,
-                       supp2, eta2, visc, diff, hydro, h, kernel, use_delta, tensile)
+                _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, lc, kernel,
+                            use_delta, tensile)
 
 
 @nb.njit(inline="always", cache=True)

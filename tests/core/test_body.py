@@ -3,32 +3,15 @@ import math
 import numpy as np
 import pytest
 
-from sphflow.core.body import RigidBody
 from sphflow.core.fields import AX, AY, BODY, M, U, V, X, Y
-from sphflow.core.step import Params, Stepper
+from tests.helpers import cloud
 
 
 def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0, tensile=0.0, rho_low=0.0):
     """A jittered fluid block with a small square body just above it."""
-    rng = np.random.default_rng(2)
-    dx = 0.01
-    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
-    x = (ix.ravel() + 0.5) * dx + rng.uniform(-0.15, 0.15, ix.size) * dx
-    y = (iy.ravel() + 0.5) * dx + rng.uniform(-0.15, 0.15, ix.size) * dx
-    bx, by = np.meshgrid((np.arange(4) + 4.5) * dx, (np.arange(3) + n_side + 0.6) * dx)
-    lx, ly = bx.ravel() - bx.mean(), by.ravel() - by.mean()
-    first = x.size
-    x = np.concatenate([x, bx.ravel()])
-    y = np.concatenate([y, by.ravel()])
-    kind = np.concatenate([np.zeros(first, np.int8), np.full(lx.size, BODY, np.int8)])
-    n = x.size
-    rho = 1000.0 * (1 + rng.uniform(-rho_low, 0.01, n))
-    u, v = rng.normal(0, 0.2, n), rng.normal(0, 0.2, n)
-    body = RigidBody(first, lx, ly, 2.0, 1e-3, bx.mean(), by.mean(), 0.0, v_body, dof, -gy)
-    params = Params(h=1.3 * dx, c0=20.0, gy=gy, tensile=tensile, dx=dx)
-    st = Stepper(x, y, u, v, rho, rho * dx * dx, kind, (-0.05, -0.05, 0.2, 0.25), params,
-                 body=body)
-    return st, body
+    st = cloud(n_side=n_side, seed=2, jitter=0.15, speed=0.2, rho_spread=(-rho_low, 0.01),
+               body=dof, body_speed=v_body, alpha=0.02, gy=gy, tensile=tensile)
+    return st, st.body
 
 
 @pytest.mark.parametrize("tensile, rho_low", [(0.0, 0.0), (0.2, 0.01)])

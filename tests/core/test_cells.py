@@ -10,7 +10,7 @@ def _sorted(x, y, grid):
     f = np.zeros((NF, x.size))
     f[X], f[Y] = x, y
     keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid.x0, grid.y0, 1.0 / grid.size, grid.nx, grid.ny, keys)
+    cell_keys(f, grid, keys)
     start = np.zeros(grid.ncells + 1, dtype=np.int64)
     cursor = np.zeros(grid.ncells, dtype=np.int64)
     order = np.zeros(x.size, dtype=np.int64)
@@ -21,7 +21,7 @@ def _sorted(x, y, grid):
 def test_counting_sort_is_a_stable_sort_by_cell():
     rng = np.random.default_rng(0)
     x, y = rng.uniform(0, 1, 500), rng.uniform(0, 1, 500)
-    grid = Grid(0, 0, 1, 1, 0.1)
+    grid = Grid.over(0, 0, 1, 1, 0.1)
     keys, start, order = _sorted(x, y, grid)
     np.testing.assert_array_equal(order, np.argsort(keys, kind="stable"))
     assert start[0] == 0 and start[-1] == x.size
@@ -30,7 +30,7 @@ def test_counting_sort_is_a_stable_sort_by_cell():
 
 
 def test_particles_outside_the_box_are_clamped_into_edge_cells():
-    grid = Grid(0, 0, 1, 1, 0.25)
+    grid = Grid.over(0, 0, 1, 1, 0.25)
     keys, _, _ = _sorted(np.array([-5.0, 7.0, 0.5]), np.array([-1.0, 9.0, 0.5]), grid)
     assert keys[0] == 0
     assert keys[1] == grid.ncells - 1
@@ -42,7 +42,7 @@ def test_three_by_three_cells_hold_every_neighbour():
     n = 800
     x, y = rng.uniform(-0.2, 1.2, n), rng.uniform(-0.2, 1.4, n)  # some outside the box
     radius = 0.1
-    grid = Grid(0, 0, 1, 1, radius)
+    grid = Grid.over(0, 0, 1, 1, radius)
     keys, start, order = _sorted(x, y, grid)
     xs, ys = x[order], y[order]
     for i in range(0, n, 7):
@@ -75,7 +75,7 @@ def _keys(x, y, grid):
     f = np.zeros((NF, x.size))
     f[X], f[Y] = x, y
     keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid.x0, grid.y0, 1.0 / grid.size, grid.nx, grid.ny, keys)
+    cell_keys(f, grid, keys)
     return keys
 
 
@@ -83,7 +83,7 @@ def _keys(x, y, grid):
 @pytest.mark.parametrize("move, parallel_ok", [(0.9, True), (3.0, False)])
 def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok, bands):
     rng = np.random.default_rng(7)
-    grid = Grid(0, 0, 2, 1, 0.1)
+    grid = Grid.over(0, 0, 2, 1, 0.1)
     x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
     keys, old_start, order = _sorted(x, y, grid)
     x, y = x[order], y[order]  # stored in cell order, as after a sort
@@ -108,7 +108,7 @@ def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok
 
 
 def test_bands_hold_about_equal_particle_counts():
-    grid = Grid(0, 0, 1, 1, 0.1)  # 10 rows
+    grid = Grid.over(0, 0, 1, 1, 0.1)  # 10 rows
     y = np.repeat((np.arange(10) + 0.5) * 0.1, [90, 90, 90, 90, 10, 10, 10, 10, 0, 0])
     _, old_start, _ = _sorted(np.full(y.size, 0.05), y, grid)
     bounds = np.zeros(3, dtype=np.int64)

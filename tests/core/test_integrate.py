@@ -2,15 +2,16 @@ import numpy as np
 import pytest
 
 from sphflow.core.fields import U, V, X, Y
-from sphflow.core.step import Params, Stepper
+from sphflow.core.step import Stepper
+from tests.helpers import params
 
 
 def _single_particle(u=1.0, v=2.0, gy=-9.81):
     """One fluid particle alone: no neighbours, so only gravity acts."""
-    params = Params(h=0.013, c0=20.0, gy=gy)
     one = np.ones(1)
     return Stepper(np.array([0.5]), np.array([0.5]), u * one, v * one, 1000.0 * one,
-                   0.1 * one, np.zeros(1, dtype=np.int8), (0.0, 0.0, 1.0, 1.0), params)
+                   0.1 * one, np.zeros(1, dtype=np.int8), (0.0, 0.0, 1.0, 1.0),
+                   params(gy=gy))
 
 
 def test_free_flight_is_exact_under_constant_gravity():
@@ -79,17 +80,16 @@ def test_half_step_keys_are_the_cells_of_the_predicted_positions():
     from sphflow.core.integrate import predicted_keys
 
     f, _, ik, _ = _random_state()
-    grid = Grid(0.0, 0.0, 1.2, 1.0, 0.07)
+    grid = Grid.over(0.0, 0.0, 1.2, 1.0, 0.07)
     dt = 3.0
     moved = f.copy()
     fluid = ik[KIND] == FLUID
     moved[X, fluid] = f[X, fluid] + 0.5 * dt * f[U, fluid]
     moved[Y, fluid] = f[Y, fluid] + 0.5 * dt * f[V, fluid]
-    args = (grid.x0, grid.y0, 1.0 / grid.size, grid.nx, grid.ny)
     want = np.zeros(f.shape[1], dtype=np.int64)
-    cell_keys(moved, *args, want)
+    cell_keys(moved, grid, want)
     got = np.zeros_like(want)
-    predicted_keys(f, ik, dt, *args, got)
+    predicted_keys(f, ik, dt, grid, got)
     np.testing.assert_array_equal(got, want)
     assert np.any(moved[X, fluid] > 1.2) and np.any(moved[Y, fluid] > 1.0)  # clamped ones
 

@@ -3,32 +3,13 @@ import numpy as np
 import pytest
 
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, WALL, X, Y
-from sphflow.core.step import Params, Stepper
+from sphflow.core.step import Stepper
+from tests.helpers import cloud, params, same_on_thread_counts
 
 
-def _cloud(n_side=14, seed=0, walls=False, delta=0.0, gy=0.0, kernel=1, tensile=0.0):
+def _cloud(n_side=14, walls=False, **overrides):
     """A jittered block of fluid with random velocities and densities (and optionally walls)."""
-    rng = np.random.default_rng(seed)
-    dx = 0.01
-    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
-    x = (ix.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
-    y = (iy.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
-    kind = np.zeros(x.size, dtype=np.int8)
-    if walls:
-        wx = (np.arange(-3, n_side + 3) + 0.5) * dx
-        for layer in range(1, 4):
-            x = np.concatenate([x, wx])
-            y = np.concatenate([y, np.full(wx.size, -(layer - 0.5) * dx)])
-            kind = np.concatenate([kind, np.full(wx.size, WALL, dtype=np.int8)])
-    n = x.size
-    u, v = rng.normal(0, 0.3, n), rng.normal(0, 0.3, n)
-    u[kind != FLUID] = 0.0
-    v[kind != FLUID] = 0.0
-    rho = 1000.0 * (1 + rng.uniform(-0.01, 0.01, n))
-    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=delta, kernel=kernel, gy=gy,
-                    tensile=tensile, dx=dx)
-    box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.05)
-    return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
+    return cloud(n_side=n_side, wall_layers=3 if walls else 0, **overrides)
 
 
 @pytest.mark.parametrize("kernel", [1, 2])
@@ -83,14 +64,12 @@ def test_wall_pressure_is_hydrostatic_extrapolation_and_never_negative():
 
 
 def test_rates_do_not_depend_on_the_thread_count():
-    results = []
-    for threads in (1, numba.config.NUMBA_NUM_THREADS):
-        numba.set_num_threads(threads)
+    def rates():
         st = _cloud(n_side=30, delta=0.1, walls=True, gy=-9.81)
         st.prepare()
-        results.append(st.f.copy())
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    np.testing.assert_array_equal(results[0], results[1])
+        return st.f.copy()
+
+    same_on_thread_counts(rates, (1, numba.config.NUMBA_NUM_THREADS))
 
 
 def _pair(distance_dx, tensile, rho=990.0):
@@ -100,9 +79,8 @@ def _pair(distance_dx, tensile, rho=990.0):
     y = np.zeros(2)
     zero = np.zeros(2)
     rho = np.full(2, rho)
-    params = Params(h=1.3 * dx, c0=20.0, alpha=0.0, gy=0.0, tensile=tensile, dx=dx)
     st = Stepper(x, y, zero, zero, rho, rho * dx * dx, np.zeros(2, np.int8),
-                 (-0.05, -0.05, 0.05, 0.05), params)
+                 (-0.05, -0.05, 0.05, 0.05), params(dx, alpha=0.0, tensile=tensile))
     st.prepare()
     left = int(np.argmin(st.f[X]))
     return st.f[AX, left]  # > 0: pulled towards the other particle

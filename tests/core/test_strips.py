@@ -2,35 +2,18 @@ import numba
 import numpy as np
 import pytest
 
-from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, WALL, X, Y
-from sphflow.core.step import Params, Stepper
 from sphflow.core.cells import spread_order
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, X, Y
 from sphflow.core.strips import (block_orders, block_pairs, block_weights, share_cuts,
                                  shared_speedup, strip_rows)
+from tests.helpers import cloud, same_on_thread_counts
 
 
 def _block(parallel, seed=4, n_side=40, tensile=0.0, block_width=3):
     """Jittered water over three wall rows with random velocities, gravity and diffusion."""
-    rng = np.random.default_rng(seed)
-    dx = 0.01
-    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
-    x = (ix.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
-    y = (iy.ravel() + 0.5) * dx + rng.uniform(-0.2, 0.2, ix.size) * dx
-    kind = np.zeros(x.size, dtype=np.int8)
-    wx = (np.arange(-3, n_side + 3) + 0.5) * dx
-    for layer in range(3):
-        x = np.concatenate([x, wx])
-        y = np.concatenate([y, np.full(wx.size, -(layer + 0.5) * dx)])
-        kind = np.concatenate([kind, np.full(wx.size, WALL, dtype=np.int8)])
-    n = x.size
-    u, v = rng.normal(0, 0.3, n), rng.normal(0, 0.3, n)
-    u[kind == WALL] = 0.0
-    v[kind == WALL] = 0.0
-    rho = 1000.0 * (1 + rng.uniform(-0.005, 0.01, n))
-    params = Params(h=1.3 * dx, c0=20.0, alpha=0.1, delta=0.1, parallel=parallel,
-                    tensile=tensile, dx=dx, block_width=block_width)
-    box = (-0.05, -0.05, n_side * dx + 0.05, n_side * dx + 0.3)
-    return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params)
+    return cloud(n_side=n_side, seed=seed, wall_layers=3, rho_spread=(-0.005, 0.01),
+                 head_room=0.25, alpha=0.1, delta=0.1, gy=-9.81, parallel=parallel,
+                 tensile=tensile, block_width=block_width)
 
 
 def test_strip_height_exceeds_2sh():
@@ -155,16 +138,14 @@ def test_strips_agree_with_gather_to_round_off(parallel, tensile):
 
 @pytest.mark.parametrize("parallel", ["strips", "blocks"])
 def test_strips_are_bitwise_identical_for_any_thread_count(parallel):
-    out = []
-    for t in (1, 2):
-        numba.set_num_threads(min(t, numba.config.NUMBA_NUM_THREADS))
+    def three_steps():
         st = _block(parallel)
         st.prepare()
         for _ in range(3):
             st.step(st.next_dt())
-        out.append(st.f.copy())
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    np.testing.assert_array_equal(out[0], out[1])
+        return st.f.copy()
+
+    same_on_thread_counts(three_steps)
 
 
 def test_band_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):

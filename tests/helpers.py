@@ -1,0 +1,78 @@
+"""Shared builders for the tests: explicit numerical parameters, jittered particle clouds with
+optional wall rows and a small rigid body, and the one helper that checks a computation gives
+bitwise the same result on different thread counts."""
+
+import numba
+import numpy as np
+
+from sphflow.core.body import RigidBody
+from sphflow.core.fields import BODY, FLUID, WALL
+from sphflow.core.kernels import WENDLAND
+from sphflow.core.step import Params, Stepper
+
+DX = 0.01  # particle spacing of every cloud, m
+
+
+def params(dx=DX, **overrides):
+    """``Params`` for a cloud of spacing ``dx``: h = 1.3 dx, c0 = 20 m/s, alpha 0.1, no
+    diffusion, no gravity, gather; any field can be overridden."""
+    values = dict(h=1.3 * dx, c0=20.0, rho0=1000.0, alpha=0.1, delta=0.0, kernel=WENDLAND,
+                  gx=0.0, gy=0.0, cfl=0.25, parallel="gather", strip_factor=1.5, block_width=8,
+                  tensile=0.0, dx=dx)
+    values.update(overrides)
+    return Params(**values)
+
+
+def cloud(n_side=14, seed=0, wall_layers=0, jitter=0.2, speed=0.3, rho_spread=(-0.01, 0.01),
+          body=None, body_speed=-1.0, head_room=0.05, **param_overrides):
+    """A stepper over a jittered square of n_side x n_side fluid particles (spacing DX) with
+    random velocities and densities, ``wall_layers`` rows of wall beneath it and, with
+    ``body="prescribed" | "heave" | "planar"``, a 4 x 3 rigid body just above it moving at
+    ``body_speed`` (m/s, up positive). Returns the stepper (its ``body`` attribute holds the
+    body, if any)."""
+    rng = np.random.default_rng(seed)
+    dx = DX
+    ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
+    x = (ix.ravel() + 0.5) * dx + rng.uniform(-jitter, jitter, ix.size) * dx
+    y = (iy.ravel() + 0.5) * dx + rng.uniform(-jitter, jitter, ix.size) * dx
+    kind = np.full(x.size, FLUID, dtype=np.int8)
+    wx = (np.arange(-3, n_side + 3) + 0.5) * dx
+    for layer in range(wall_layers):
+        x = np.concatenate([x, wx])
+        y = np.concatenate([y, np.full(wx.size, -(layer + 0.5) * dx)])
+        kind = np.concatenate([kind, np.full(wx.size, WALL, dtype=np.int8)])
+    rigid = None
+    if body is not None:
+        bx, by = np.meshgrid((np.arange(4) + 4.5) * dx, (np.arange(3) + n_side + 0.6) * dx)
+        lx, ly = bx.ravel() - bx.mean(), by.ravel() - by.mean()
+        rigid = RigidBody(x.size, lx, ly, 2.0, 1e-3, bx.mean(), by.mean(), 0.0, body_speed, body,
+                          -param_overrides.get("gy", 0.0))
+        x = np.concatenate([x, bx.ravel()])
+        y = np.concatenate([y, by.ravel()])
+        kind = np.concatenate([kind, np.full(lx.size, BODY, dtype=np.int8)])
+    n = x.size
+    u, v = rng.normal(0, speed, n), rng.normal(0, speed, n)
+    u[kind == WALL] = 0.0
+    v[kind == WALL] = 0.0
+    rho = 1000.0 * (1 + rng.uniform(*rho_spread, n))
+    top = n_side * dx + (0.05 if body is None else 0.2) + head_room
+    box = (-0.05, -0.05, n_side * dx + 0.05, top)
+    return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params(**param_overrides),
+                   body=rigid)
+
+
+def same_on_thread_counts(compute, threads=(1, 2)):
+    """Run ``compute()`` (it returns an array or a tuple of arrays) on each thread count in
+    turn (capped at Numba's pool) and assert that every result is bitwise the first."""
+    results = []
+    try:
+        for t in threads:
+            numba.set_num_threads(min(t, numba.config.NUMBA_NUM_THREADS))
+            out = compute()
+            results.append(out if isinstance(out, tuple) else (out,))
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    for other in results[1:]:
+        for a, b in zip(results[0], other):
+            np.testing.assert_array_equal(a, b)
+    return results[0]
