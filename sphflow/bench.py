@@ -51,15 +51,15 @@ class Case:
 
     def __init__(self, scene, size, parallel, warmup, extra=()):
         from .config import run_spec
+        from .preflight import plan
         from .run import build, make_stepper
 
-        spec = run_spec([f"scene={scene}", f"size={size}", f"solver.parallel={parallel}",
-                         *extra])
-        scene_obj, parts, params = build(spec)
+        run = plan(run_spec(case_overrides(scene, size, parallel, extra)))
+        parts, body = build(run)
         self.scene, self.size, self.parallel = scene, size, parallel
-        self.params = params
+        self.params = run.params
         self.n_fluid = parts.n_fluid
-        st, self.compile_s = make_stepper(scene_obj, parts, params)  # with the wedge, if any
+        st, self.compile_s = make_stepper(run, parts, body)  # with the wedge, if any
         st.prepare()
         self.dt = st.next_dt()
         for _ in range(warmup):
@@ -194,10 +194,15 @@ def bench(scene, sizes, threads, parallels, steps, warmup, repeats, extra=(), co
     return [case.row(t) for case in cases for t in threads]
 
 
+def case_overrides(scene, size, parallel, extra=()):
+    """The config overrides of one benchmark case."""
+    return [f"scene={scene}", f"size={size}", f"solver.parallel={parallel}", *extra]
+
+
 def _counts(key, text, least, many=True):
     """Whole numbers >= ``least`` from an option (comma-separated if ``many``), or one
     UsageError line."""
-    from .cli import UsageError
+    from .preflight import UsageError
 
     try:
         values = [int(v) for v in text.split(",") if v.strip()]
@@ -212,20 +217,18 @@ def _counts(key, text, least, many=True):
 def _check(args, sizes, parallels):
     """Every other option of the command line, before anything is built or timed: step
     counts, each case's config (scene, size, strategy, --set) and the CSV path."""
-    from .cli import _check_writable, check_overrides
+    from .preflight import UsageError, check_command_line, check_writable
 
     for key in ("steps", "repeats", "warmup"):
         _counts(f"--{key}", str(getattr(args, key)), 0 if key == "warmup" else 1, many=False)
     if not sizes or not parallels:
-        from .cli import UsageError
-
         raise UsageError("--sizes and --parallel must each name at least one value")
     for size in sizes:
         for par in parallels:
-            check_overrides([f"scene={args.scene}", f"size={size}", f"solver.parallel={par}",
-                             *args.set], multirun=False, output=False)
+            check_command_line(case_overrides(args.scene, size, par, args.set),
+                               multirun=False, output=False)
     if args.csv:
-        _check_writable("--csv", args.csv)
+        check_writable("--csv", args.csv)
 
 
 def _print_row(row, columns):
@@ -255,7 +258,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     sizes = [v for v in args.sizes.split(",") if v]
     parallels = [v for v in args.parallel.split(",") if v]
-    from .cli import UsageError, reserve_numba_threads
+    from .preflight import UsageError, reserve_numba_threads
 
     try:
         threads = _counts("--threads", args.threads, 1)

@@ -1,8 +1,13 @@
 """The config schema (dataclasses in Hydra's ConfigStore) and the checks of every value.
 
-Types are enforced by OmegaConf when Hydra composes the config; ranges and choices are checked
-by ``validate``, which turns a composed config into a plain ``RunSpec`` or raises ``ConfigError``
-naming the key, the value and what is allowed. Nothing here imports Numba.
+The YAML files of ``conf/`` hold every default (one place each); the dataclasses here hold the
+types only (``MISSING`` values). Types are enforced by OmegaConf when Hydra composes the config;
+ranges and choices are checked by ``validate``, which turns a composed config into a plain
+``RunSpec`` or raises ``ConfigError`` naming the key, the value and what is allowed.
+
+Scenes: each ``conf/scene/*.yaml`` names its class in ``_target_`` (Hydra's convention); a
+variant inherits a scene (``defaults: [wedge]``) and changes keys. ``SCENE_SCHEMAS`` is the one
+registry of scene classes and their schemas. Nothing here imports Numba.
 """
 
 import os
@@ -48,94 +53,95 @@ def scene_names():
     return group_options("scene")
 
 
-# -- schema -------------------------------------------------------------------------------
+# -- schema: types only, the values are in conf/ ----------------------------------------
 @dataclass
 class OutputConf:
-    dt: Optional[float] = None  # s between particle snapshots; None: the scene's default
-    series_stride: int = 1  # steps between samples of series.nc
-    progress: str = "auto"  # auto | bar | log | off
+    dt: Optional[float] = MISSING  # s between particle snapshots; None: the scene's default
+    series_stride: int = MISSING  # steps between samples of series.nc
+    progress: str = MISSING  # auto | bar | log | off
 
 
 @dataclass
 class SolverConf:
-    kernel: str = "wendland"
-    h_dx: float = 1.3
-    cfl: float = 0.25
-    c0_factor: float = 10.0  # c0 = c0_factor * the scene's reference speed
-    c0: Optional[float] = None  # m/s; overrides c0_factor when set
-    alpha: float = 0.1  # Monaghan artificial viscosity
-    delta: float = 0.1  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
-    rho0: float = 1000.0
-    parallel: str = "strips"  # strips (the paper's, the faster here) | gather (each particle
-    # sums) | blocks (strips cut into blocks of block_width cell columns: 4 colours)
-    strip_factor: float = 1.5  # strips of height H > 2 s h
-    block_width: int = 8  # blocks: cell columns (of 2h) per block
-    tensile: float = 0.0  # artificial stress eps under negative pressure (Monaghan 2000); 0 = off
-
-
-@dataclass
-class SceneConf:
-    name: str = MISSING
-    gravity: bool = True
-
-
-@dataclass
-class HydrostaticConf(SceneConf):
-    name: str = "hydrostatic"
-    width: float = 1.0
-    depth: float = 0.5
-    t_end: float = 1.0
-    output_dt: float = 0.1
-
-
-@dataclass
-class DamBreakConf(SceneConf):
-    name: str = "dam_break"
-    column_width: float = 0.146
-    t_end_nondim: float = 2.5
-    output_dt_nondim: float = 0.25
+    kernel: str = MISSING  # wendland | cubic
+    h_dx: float = MISSING
+    cfl: float = MISSING
+    c0_factor: float = MISSING  # c0 = c0_factor * the scene's reference speed
+    c0: Optional[float] = MISSING  # m/s; overrides c0_factor when set
+    alpha: float = MISSING  # Monaghan artificial viscosity
+    delta: float = MISSING  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
+    rho0: float = MISSING
+    parallel: str = MISSING  # strips | gather | blocks
+    strip_factor: float = MISSING  # strips of height H > 2 s h
+    block_width: int = MISSING  # blocks: cell columns (of 2h) per block
+    tensile: float = MISSING  # artificial stress eps under negative pressure; 0 = off
 
 
 @dataclass
 class GuardConf:
-    rho_band: float = 0.2  # fluid density must stay within rho0 (1 +- rho_band)
-    max_move: float = 0.5  # no particle moves more than this many cells (2h) in one step
-    dt_floor: float = 1e-3  # dt must stay above dt_floor * h / c0
-    energy_growth: float = 0.5  # total energy may not grow by more than this x max kinetic
+    rho_band: float = MISSING  # fluid density must stay within rho0 (1 +- rho_band)
+    max_move: float = MISSING  # no particle moves more than this many cells (2h) in one step
+    dt_floor: float = MISSING  # dt must stay above dt_floor * h / c0
+    energy_growth: float = MISSING  # total energy may not grow by more than this x max kinetic
 
 
 @dataclass
 class Config:
     scene: Any = MISSING
     solver: SolverConf = field(default_factory=SolverConf)
-    threads: Optional[int] = None  # None: all cores
-    size: Any = "small"  # preset name or total particle count
-    t_end: Optional[float] = None  # s; None: the scene's default
-    repeat: int = 0  # repetition index for timing sweeps (repeat=0,1,2); changes nothing else
+    threads: Optional[int] = MISSING  # None: all cores
+    size: Any = MISSING  # preset name or total particle count
+    t_end: Optional[float] = MISSING  # s; None: the scene's default
+    repeat: int = MISSING  # repetition index for timing sweeps; changes nothing else
     output: OutputConf = field(default_factory=OutputConf)
     guard: GuardConf = field(default_factory=GuardConf)
 
 
 @dataclass
+class SceneConf:
+    _target_: str = MISSING  # the scene class
+    name: str = MISSING  # the scene's name in the files (its conf/scene/ file)
+    gravity: bool = MISSING
+
+
+@dataclass
+class HydrostaticConf(SceneConf):
+    width: float = MISSING
+    depth: float = MISSING
+    t_end: float = MISSING
+    output_dt: float = MISSING
+
+
+@dataclass
+class DamBreakConf(SceneConf):
+    column_width: float = MISSING
+    t_end_nondim: float = MISSING
+    output_dt_nondim: float = MISSING
+
+
+@dataclass
 class WedgeConf(SceneConf):
-    name: str = "wedge"
-    deadrise: float = 20.0  # degrees
-    breadth: float = 1.2  # chine to chine, m
-    mass: float = 94.0  # kg per metre of depth
-    v0: float = 5.05  # downward speed at first contact, m/s
-    drop_height: float = 0.0  # keel above the calm surface at t = 0, m
-    tank_width: float = 2.5
-    water_depth: float = 1.1
-    dof: str = "heave"  # heave | planar
-    heel: float = 0.0  # initial heel angle, degrees (planar)
-    motion: str = "free"  # free | forced (constant speed v0)
-    reference: Optional[str] = None  # yettou2006: compare with the 25-degree experiment
-    t_end: float = 0.04
-    output_dt: float = 0.01
+    deadrise: float = MISSING  # degrees
+    breadth: float = MISSING  # chine to chine, m
+    mass: float = MISSING  # kg per metre of depth
+    v0: float = MISSING  # downward speed at first contact, m/s
+    drop_height: float = MISSING  # keel above the calm surface at t = 0, m
+    tank_width: float = MISSING
+    water_depth: float = MISSING
+    dof: str = MISSING  # heave | planar
+    heel: float = MISSING  # initial heel angle, degrees (planar)
+    motion: str = MISSING  # free | forced (constant speed v0)
+    reference: Optional[str] = MISSING  # yettou2006: compare with the 25-degree experiment
+    t_end: float = MISSING
+    output_dt: float = MISSING
 
 
-SCENE_SCHEMAS = {"hydrostatic": HydrostaticConf, "dam_break": DamBreakConf,
-                 "wedge": WedgeConf, "wedge_yettou": WedgeConf, "wedge_forced": WedgeConf}
+# The one registry: scene class (the ``_target_`` of its YAML files) -> its schema.
+SCENE_SCHEMAS = {
+    "sphflow.scenes.hydrostatic.Hydrostatic": HydrostaticConf,
+    "sphflow.scenes.dam_break.DamBreak": DamBreakConf,
+    "sphflow.scenes.wedge.Wedge": WedgeConf,
+}
 
 # (low, high, low_open, high_open, what) of numeric scene keys; other numeric keys: positive
 _POSITIVE = (0.0, None, True, False, "a positive number")
@@ -156,18 +162,25 @@ def register():
 
 
 def _typed_scene(scene):
-    """The scene config merged into its schema: wrong types and unknown keys raise."""
+    """The scene config merged into the schema of its class: wrong types, unknown keys and
+    keys without a value raise."""
     from omegaconf.errors import OmegaConfBaseException
 
-    schema = SCENE_SCHEMAS[scene.name]
+    target = scene.get("_target_")
+    if target not in SCENE_SCHEMAS:
+        raise ConfigError("scene._target_", target, "one of " + ", ".join(SCENE_SCHEMAS))
+    schema = SCENE_SCHEMAS[target]
     try:
-        return OmegaConf.merge(OmegaConf.structured(schema), scene)
+        typed = OmegaConf.merge(OmegaConf.structured(schema), scene)
     except OmegaConfBaseException as err:
         key = str(getattr(err, "key", None) or getattr(err, "full_key", "?"))
         types = {f.name: f.type for f in fields(schema)}
         kind = getattr(types.get(key), "__name__", str(types.get(key, "a known key")))
         value = scene[key] if key in scene else None
         raise ConfigError(f"scene.{key}", value, f"of type {kind}") from None
+    for key in sorted(OmegaConf.missing_keys(typed)):
+        raise ConfigError(f"scene.{key}", "???", "given a value (it has no default)")
+    return typed
 
 
 def compose_config(overrides=()):
@@ -203,8 +216,9 @@ class ConfigError(ValueError):
 class RunSpec:
     """A validated run, in plain Python values."""
 
-    scene: str
-    scene_params: dict
+    scene: str  # the scene's name (its conf/scene/ file)
+    scene_target: str  # the scene class, "module.Class"
+    scene_params: dict  # the scene class's keyword arguments
     gravity: bool
     size: str
     n_target: int
@@ -223,10 +237,10 @@ class RunSpec:
     rho0: float
     parallel: str
     strip_factor: float
+    block_width: int
+    tensile: float
     guard: dict
     config_yaml: str
-    tensile: float = 0.0
-    block_width: int = 8
 
 
 def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
@@ -272,7 +286,7 @@ def validate(cfg) -> RunSpec:
     _choice("scene", cfg.scene.name, scene_names())
     scene = _typed_scene(cfg.scene)
     params = {k: v for k, v in OmegaConf.to_container(scene, resolve=True).items()
-              if k != "name"}
+              if k not in ("name", "_target_")}
     for key, value in params.items():
         if key == "gravity":
             continue
@@ -334,7 +348,8 @@ def validate(cfg) -> RunSpec:
                                  "a positive number", 0.0, low_open=True),
     }
     return RunSpec(
-        scene=scene.name, scene_params=params, gravity=bool(scene.gravity), size=size,
+        scene=scene.name, scene_target=scene._target_, scene_params=params,
+        gravity=bool(scene.gravity), size=size,
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,

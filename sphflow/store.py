@@ -2,9 +2,10 @@
 
 particles.nc  dims (time, particle): x, y, u, v, rho, p over (time, particle); kind over particle.
 series.nc     dim t: dt, kinetic_energy, ... and the scene's observables, one sample per stride.
-Both carry CF-style ``units`` and ``long_name`` on every variable and the run's provenance and
-timings as global attributes. Writers append and sync as the run goes, so a killed run leaves
-readable files up to its last flush.
+error.txt     a job that did not complete: its status and message (two lines), for sweeps.
+The NetCDF files carry CF-style ``units`` and ``long_name`` on every variable and the run's
+provenance and timings as global attributes. Writers append and sync as the run goes, so a
+killed run leaves readable files up to its last flush.
 
 A write that fails half-way can leave an HDF5 file unreadable, so a writer first checks that
 the write fits (free disk space and the process's file-size limit, with a reserve for the final
@@ -44,6 +45,7 @@ SERIES_VARS = {
 }
 
 STATUSES = ("running", "completed", "unstable", "interrupted", "failed")
+PARTICLES_FILE, SERIES_FILE, ERROR_FILE = "particles.nc", "series.nc", "error.txt"
 RESERVE = 1 << 20  # bytes kept free for the final attributes and the close
 
 
@@ -149,11 +151,12 @@ class ParticleWriter:
 
 class SeriesWriter:
     """Buffers per-step samples and appends them to ``series.nc`` every ``flush_every`` samples
-    or ``flush_seconds`` of wall time."""
+    or ``flush_seconds`` of wall time. ``variables``: name -> (units, long_name), the contract's
+    ``SERIES_VARS`` always among them."""
 
-    def __init__(self, path, extra_vars, attrs, flush_every=1000, flush_seconds=5.0):
+    def __init__(self, path, variables, attrs, flush_every=1000, flush_seconds=5.0):
         self.path = Path(path)
-        self.vars = {**SERIES_VARS, **extra_vars}
+        self.vars = {**SERIES_VARS, **variables}
         self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
         self.ds.createDimension("t", None)
         tv = self.ds.createVariable("t", "f8", ("t",))
@@ -210,12 +213,26 @@ class SeriesWriter:
                 _nc_call(self.path, self.ds.close)
 
 
+def write_error(run_dir, status, message):
+    """``error.txt`` of a job that did not complete (read back by ``read_error``)."""
+    (Path(run_dir) / ERROR_FILE).write_text(f"status: {status}\nerror: {message}\n")
+
+
+def read_error(run_dir):
+    """(status, message) from a run directory's ``error.txt``, or None if it has none."""
+    path = Path(run_dir) / ERROR_FILE
+    if not path.is_file():
+        return None
+    lines = dict(line.split(": ", 1) for line in path.read_text().splitlines() if ": " in line)
+    return lines.get("status"), lines.get("error")
+
+
 def open_particles(run_dir, chunks=None):
     """``particles.nc`` of a run directory as an xarray Dataset (``chunks`` as for
     ``xarray.open_dataset``; {} gives lazy dask arrays where dask is installed)."""
-    return xr.open_dataset(Path(run_dir) / "particles.nc", chunks=chunks)
+    return xr.open_dataset(Path(run_dir) / PARTICLES_FILE, chunks=chunks)
 
 
 def open_series(run_dir, chunks=None):
     """``series.nc`` of a run directory as an xarray Dataset."""
-    return xr.open_dataset(Path(run_dir) / "series.nc", chunks=chunks)
+    return xr.open_dataset(Path(run_dir) / SERIES_FILE, chunks=chunks)

@@ -13,11 +13,12 @@ import math
 
 import numpy as np
 
+GRAVITY = 9.81  # m s-2: the one value of g in sphflow (standard gravity, rounded)
 VON_KARMAN = 1.0
 WAGNER = math.pi / 2.0
 
 
-def hydrostatic_pressure(depth, rho0=1000.0, g=9.81):
+def hydrostatic_pressure(depth, rho0=1000.0, g=GRAVITY):
     """p = rho0 g (H - y) at a depth below the free surface."""
     return rho0 * g * np.asarray(depth)
 
@@ -37,7 +38,7 @@ def chine_wetting_depth(breadth, deadrise_deg, k):
     return 0.5 * breadth * math.tan(math.radians(deadrise_deg)) / k
 
 
-def free_fall(t, deadrise_deg, mass, v0, k, rho=1000.0, g=9.81, breadth=None):
+def free_fall(t, deadrise_deg, mass, v0, k, rho=1000.0, g=GRAVITY, breadth=None):
     """Downward speed V(t) and penetration zeta(t) of a free-falling wedge (keel at the surface at
     t = 0 moving down at v0). Integrates dP/dt = M g, dzeta/dt = P / (M + m_a(zeta)) with RK4 on
     4,000 steps. Past the chine-wetting time (when ``breadth`` is given) values are NaN."""

@@ -61,6 +61,27 @@ def cloud(n_side=14, seed=0, wall_layers=0, jitter=0.2, speed=0.3, rho_spread=(-
                    body=rigid)
 
 
+def scene(name, *overrides):
+    """The scene of ``conf/scene/<name>.yaml`` (with ``scene.*`` overrides, e.g.
+    "scene.deadrise=30"), built as a run builds it."""
+    from sphflow.config import run_spec
+    from sphflow.scenes import make_scene
+
+    spec = run_spec([f"scene={name}", *overrides])
+    return make_scene(spec.scene_target, spec.scene_params)
+
+
+def stepper_for(*overrides):
+    """The compiled stepper a run of these command-line overrides would use (built, not
+    prepared)."""
+    from sphflow.config import run_spec
+    from sphflow.preflight import plan
+    from sphflow.run import build, make_stepper
+
+    run = plan(run_spec(overrides))
+    return make_stepper(run, *build(run))[0]
+
+
 def same_on_thread_counts(compute, threads=(1, 2)):
     """Run ``compute()`` (it returns an array or a tuple of arrays) on each thread count in
     turn (capped at Numba's pool) and assert that every result is bitwise the first."""

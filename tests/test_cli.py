@@ -7,7 +7,7 @@ import sys
 import pytest
 import xarray as xr
 
-from sphflow.cli import max_threads, split_argv
+from sphflow.cli import split_argv
 
 
 def sphflow(*args, cwd):
@@ -20,12 +20,6 @@ def test_split_argv_separates_flags_and_overrides():
     overrides, flags, multirun, info = split_argv(["-m", "threads=1,2", "--cfg", "job"])
     assert overrides == ["threads=1,2"] and multirun and info
     assert flags == ["-m", "--cfg", "job"]
-
-
-def test_max_threads_reads_sweeps_and_ranges():
-    assert max_threads(["threads=1,2,16"]) == 16
-    assert max_threads(["threads=range(1,5)"]) == 4
-    assert max_threads(["size=tiny"]) == 0
 
 
 def test_a_run_writes_both_files_and_says_where(tmp_path):
@@ -64,6 +58,9 @@ def test_default_run_directory_is_runs_date_time(tmp_path):
     (["scene=dam_break", "scene.gravity=maybe"], "scene.gravity"),
     (["scene.nosuch=1"], "scene.nosuch"),
     (["solver.parallel=omp"], "solver.parallel"),
+    (["+nonsense=1"], "nonsense"),  # an added key the run would never read
+    (["+scene.nosuch=1"], "scene.nosuch"),
+    (["++solver.kernl=cubic"], "solver.kernl"),
 ])
 def test_bad_input_is_one_line_naming_the_key(tmp_path, args, key):
     res = sphflow(*args, cwd=tmp_path)
@@ -82,6 +79,7 @@ def test_help_lists_groups_and_keys(tmp_path):
         assert word in res.stdout
 
 
+@pytest.mark.slow
 def test_deadrise_sweep_runs_every_job_with_its_theory_error(tmp_path):
     res = sphflow("-m", "scene.deadrise=10,45", "size=tiny", "t_end=0.004",
                   "hydra.sweep.dir=sweep", cwd=tmp_path)
@@ -92,6 +90,7 @@ def test_deadrise_sweep_runs_every_job_with_its_theory_error(tmp_path):
             assert "error_velocity_theory" in s.attrs
 
 
+@pytest.mark.slow
 def test_parallel_launcher_keeps_jobs_times_threads_within_the_cores(tmp_path):
     res = sphflow("-m", "hydra/launcher=parallel", "scene=hydrostatic", "size=tiny",
                   "t_end=0.002", "threads=1,2", "hydra.sweep.dir=j", cwd=tmp_path)
@@ -101,6 +100,7 @@ def test_parallel_launcher_keeps_jobs_times_threads_within_the_cores(tmp_path):
         assert res.returncode != 0
 
 
+@pytest.mark.slow
 def test_submitit_local_launcher_runs_the_jobs(tmp_path):
     res = sphflow("-m", "hydra/launcher=submitit_local", "scene=hydrostatic", "size=tiny",
                   "t_end=0.002", "threads=1", "hydra.sweep.dir=k", cwd=tmp_path)

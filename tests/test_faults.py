@@ -9,6 +9,8 @@ import time
 import pytest
 import xarray as xr
 
+pytestmark = pytest.mark.slow  # subprocesses killed, signalled, out of disk
+
 
 @pytest.fixture
 def start(tmp_path):

@@ -34,3 +34,20 @@ def test_stable_runs_pass_every_criterion_and_store_no_nan(tmp_path):
         with xr.open_dataset(out / "particles.nc") as p:
             for var in ("x", "y", "u", "v", "rho", "p"):
                 assert bool(p[var].notnull().all())
+
+
+def test_a_scene_check_stops_the_run_with_its_own_name_and_worst_particle(tmp_path):
+    from sphflow.guard import Guard
+    from sphflow.simulation import Simulation
+    from sphflow.state import Breach
+    from tests.helpers import DX, cloud
+
+    settings = {"rho_band": 0.2, "max_move": 0.5, "dt_floor": 1e-3, "energy_growth": 0.5}
+    guard = Guard(settings, (-1.0, 1.0, -1.0), 3, DX,
+                  checks=[lambda state: Breach("fluid in the lid", 2, 4) if state.step == 2
+                          else None])
+    sim = Simulation(cloud(n_side=8), 1.0, DX, [guard])
+    assert sim.run() == "unstable" and sim.clock.step == 2
+    assert sim.message.startswith("fluid in the lid: 2 fluid particles at step 2, t = ")
+    assert f"worst particle {sim.stepper.ik[1, 4]} at x = " in sim.message
+    assert guard.p_max > 0.0

@@ -46,3 +46,62 @@ def test_a_completed_run_reports_its_compressibility_error(tmp_path):
         dev = max(float(s.rho_max.max()) - 1000.0, 1000.0 - float(s.rho_min.min())) / 1000.0
         assert s.attrs["error_density_max"] == pytest.approx(dev, rel=1e-12)
         assert 0.0 < s.attrs["error_density_max"] < 0.05
+
+
+_COLD_CACHE = r"""
+import json, sys, tempfile, time
+from pathlib import Path
+import numpy as np
+from sphflow import run as R
+from sphflow.config import run_spec
+from sphflow.preflight import plan
+from sphflow.simulation import Callback
+
+class StepClock(Callback):
+    def __init__(self):
+        self.times = []
+    def __call__(self, sim):
+        self.times.append(time.perf_counter())
+
+out = {}
+for scene in sys.argv[1:]:
+    spec = run_spec([f"scene={scene}", "size=tiny", "t_end=0.005", "output.progress=log"])
+    p = plan(spec)
+    parts, body = R.build(p)
+    st, compile_s = R.make_stepper(p, parts, body)
+    with tempfile.TemporaryDirectory() as tmp:
+        sim, record = R.simulation(spec, p, st, parts, Path(tmp), R.provenance(spec, p, parts),
+                                   compile_s)
+        clock = StepClock()
+        sim.callbacks.insert(0, clock)  # first: each gap is one whole step with its callbacks
+        sim.run()
+    out[scene] = {"gaps": np.diff(clock.times).tolist(), "compile_s": compile_s,
+                  "warm_up_s": sim.warm_up_time, "status": sim.status}
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.slow
+def test_with_a_cold_cache_the_first_steps_cost_what_later_ones_do(tmp_path):
+    """Every kernel the loop calls is compiled before the clock starts (the stepper's by
+    compile_core, the callbacks' and the scenes' by their warm-up), so wall_time_s holds no
+    compilation: with an empty Numba cache the first three steps each take at most ten times
+    the median step (compiling one kernel takes a second or so here)."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    done = subprocess.run([sys.executable, "-c", _COLD_CACHE, "wedge", "hydrostatic",
+                           "dam_break"], env=env, capture_output=True, text=True, timeout=900,
+                          cwd=root)
+    assert done.returncode == 0, done.stderr[-3000:]
+    result = json.loads(done.stdout.strip().splitlines()[-1])
+    assert result["wedge"]["compile_s"] > 3.0  # the cache really was cold
+    for scene, r in result.items():
+        gaps = np.array(r["gaps"])
+        assert r["status"] == "completed" and gaps.size > 20, scene
+        median = np.median(gaps[3:])
+        assert gaps[:3].max() < 10 * median + 0.02, (scene, gaps[:5], median)

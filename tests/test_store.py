@@ -6,6 +6,7 @@ import xarray as xr
 
 from sphflow.run import run
 from sphflow import store
+from sphflow.core.fields import FLUID
 from sphflow.store import PARTICLE_VARS, SERIES_VARS, OutputFull, ParticleWriter, SeriesWriter
 
 REQUIRED_ATTRS = ("sphflow_version", "numba_version", "scene", "threads", "size", "n_particles",
@@ -33,7 +34,7 @@ def test_particles_nc_has_the_contract_variables(run_dir):
             assert ds[name].attrs["units"] and ds[name].attrs["long_name"]
         assert ds.kind.dims == ("particle",)
         assert set(np.unique(ds.kind.values)) <= {0, 1, 2}
-        assert int((ds.kind == 0).sum()) == ds.attrs["n_fluid"]
+        assert int((ds.kind == FLUID).sum()) == ds.attrs["n_fluid"]
         assert ds.sizes["particle"] == ds.attrs["n_particles"]
         for attr in REQUIRED_ATTRS:
             assert attr in ds.attrs, attr

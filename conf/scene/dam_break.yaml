@@ -1,4 +1,5 @@
 # Water column of width L and height 2L collapsing in a tank 4L wide (Koshizuka & Oka 1996).
+_target_: sphflow.scenes.dam_break.DamBreak
 name: dam_break
 column_width: 0.146      # L, m (Koshizuka & Oka's column)
 t_end_nondim: 2.5        # default end time as T = t sqrt(2 g / L)

@@ -1,4 +1,5 @@
 # Water at rest in an open tank; pressure against rho0 g (H - y).
+_target_: sphflow.scenes.hydrostatic.Hydrostatic
 name: hydrostatic
 width: 1.0       # tank width, m
 depth: 0.5       # water depth H, m

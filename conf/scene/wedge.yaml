@@ -1,5 +1,6 @@
 # Free fall of a rigid symmetric wedge into calm water (the seed paper's case, deadrise 20 deg).
 # Geometry, mass and impact speed of Yettou et al. (2006); Shah's 20-deg data are not public.
+_target_: sphflow.scenes.wedge.Wedge
 name: wedge
 deadrise: 20.0      # degrees
 breadth: 1.2        # chine to chine, m

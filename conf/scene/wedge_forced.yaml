@@ -1,16 +1,8 @@
 # A rigid wedge driven down at constant speed v0: the slamming force of a prescribed motion.
+# The wedge scene (wedge.yaml) with the keys that differ.
+defaults:
+  - wedge
+  - _self_
+
 name: wedge_forced
-deadrise: 20.0      # degrees
-breadth: 1.2        # chine to chine, m
-mass: 94.0          # kg per metre of depth
-v0: 5.05            # downward speed at first contact, m/s
-drop_height: 0.0    # keel above the calm surface at t = 0 (0: touching), m
-tank_width: 2.5     # m
-water_depth: 1.1    # m
-dof: heave          # heave (vertical only, the paper's) | planar (surge, heave, pitch)
-heel: 0.0           # initial heel angle, degrees (planar)
 motion: forced      # constant speed v0, no dynamics
-reference: null     # yettou2006: score against the 25-degree experiment
-t_end: 0.04         # s
-output_dt: 0.01     # s: snapshots at 0, 10, 20, 30 (the paper's Fig. 4) and 40 ms
-gravity: true

@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .. import theory  # noqa: E402
+from ..core.fields import FLUID  # noqa: E402
 from ..reference import load_reference  # noqa: E402
 from ..store import open_particles, open_series  # noqa: E402
 from .sweep import median_by  # noqa: E402
@@ -204,7 +205,7 @@ def particles_figure(run_dir, t=0.03, out=None, window=None):
         sel = (x >= window[0]) & (x <= window[1]) & (y >= window[2]) & (y <= window[3])
         x, y, pr, kind = x[sel], y[sel], pr[sel], kind[sel]
     fig, ax = plt.subplots(figsize=(10, 4.6))
-    fluid = kind == 0
+    fluid = kind == FLUID
     size = float(np.clip(3e4 / max(len(x), 1), 1.0, 20.0))
     ax.scatter(x[~fluid], y[~fluid], s=size, c="0.55", lw=0, label="walls and body")
     sc = ax.scatter(x[fluid], y[fluid], s=size, c=pr[fluid] / 1e3, cmap="viridis", lw=0,

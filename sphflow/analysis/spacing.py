@@ -12,6 +12,7 @@ import numba as nb
 import numpy as np
 
 from ..core.cells import Grid, cell_of, counting_sort, row_span
+from ..core.fields import FLUID
 
 CLUMPED = 0.7  # nearest fluid neighbour closer than this many dx: paired or clumped
 
@@ -62,7 +63,7 @@ def spacing_history(run_dir):
 
     ds = open_particles(run_dir)
     dx = float(ds.attrs["dx"])
-    fluid = ds["kind"].values == 0
+    fluid = ds["kind"].values == FLUID
     rows = []
     for k in range(ds.sizes["time"]):
         snap = ds.isel(time=k)

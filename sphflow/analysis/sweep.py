@@ -5,7 +5,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from ..store import open_particles, open_series
+from ..store import SERIES_FILE, open_particles, open_series, read_error
 
 SUMMARY_ATTRS = ("scene", "status", "status_message", "n_particles", "n_fluid", "threads",
                  "size", "dx", "h", "c0", "cfl", "kernel", "delta", "tensile", "alpha",
@@ -35,7 +35,7 @@ def _overrides(job_dir):
 
 def _job_dirs(sweep_dir):
     sweep_dir = Path(sweep_dir)
-    if (sweep_dir / "series.nc").is_file() or (sweep_dir / ".hydra").is_dir():
+    if (sweep_dir / SERIES_FILE).is_file() or (sweep_dir / ".hydra").is_dir():
         return [sweep_dir]
     return sorted((d for d in sweep_dir.iterdir() if d.is_dir() and (d / ".hydra").is_dir()),
                   key=lambda d: (len(d.name), d.name))
@@ -48,19 +48,18 @@ def open_sweep(sweep_dir):
     rows = []
     for job in _job_dirs(sweep_dir):
         row = {"job": job.name, "path": str(job), **_overrides(job)}
-        if (job / "series.nc").is_file():
+        if (job / SERIES_FILE).is_file():
             with open_series(job) as s:
                 attrs = dict(s.attrs)
             row.update({k: attrs.get(k) for k in SUMMARY_ATTRS})
             row.update({k: v for k, v in attrs.items() if k.startswith("error_")})
         else:
             row["status"] = "failed"
-        err = job / "error.txt"
-        if err.is_file():
-            lines = dict(line.split(": ", 1) for line in err.read_text().splitlines()
-                         if ": " in line)
-            row["status"] = lines.get("status", row.get("status"))
-            row["status_message"] = lines.get("error", row.get("status_message"))
+        error = read_error(job)
+        if error is not None:
+            status, message = error
+            row["status"] = status or row.get("status")
+            row["status_message"] = message or row.get("status_message")
         rows.append(row)
     table = pd.DataFrame(rows)
     for col in table.columns:

@@ -65,19 +65,18 @@ def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badne
 
 
 @nb.njit(parallel=True, cache=True)
-def inside_wedge(f, ik, xk, yk, theta, tanb, height, margin, flags):
+def inside_wedge(x, y, kind, xk, yk, theta, tanb, height, margin, flags):
     """Flag fluid particles deeper than ``margin`` inside a wedge with keel (xk, yk), heel theta,
     deadrise tan(beta) = tanb and chine height ``height`` above the keel. Returns the count."""
-    kind = ik[KIND]
     c = math.cos(theta)
     s = math.sin(theta)
-    n = f.shape[1]
+    n = x.size
     for i in nb.prange(n):
         flags[i] = 0
         if kind[i] != FLUID:
             continue
-        dx = f[X, i] - xk
-        dy = f[Y, i] - yk
+        dx = x[i] - xk
+        dy = y[i] - yk
         bx = c * dx + s * dy  # body frame: keel at the origin, apex down
         by = -s * dx + c * dy
         depth = min((by - abs(bx) * tanb) / math.sqrt(1.0 + tanb * tanb), height - by)

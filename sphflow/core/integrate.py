@@ -143,18 +143,17 @@ def fluid_totals(f, ik, gy, y_ref, rho0, b):
 
 
 @nb.njit(cache=True)
-def mean_in_box(f, w_row, ik, x0, x1, y0, y1):
-    """Mean of a per-particle value over the fluid particles inside a box (serial, fixed order);
-    NaN when the box holds none."""
-    kind = ik[KIND]
+def mean_in_box(x, y, value, kind, x0, x1, y0, y1):
+    """Mean of a per-particle ``value`` over the fluid particles inside a box (serial, fixed
+    order); NaN when the box holds none."""
     s = 0.0
     n = 0
-    for i in range(f.shape[1]):
+    for i in range(x.size):
         if kind[i] != FLUID:
             continue
-        xi = f[X, i]
-        yi = f[Y, i]
+        xi = x[i]
+        yi = y[i]
         if x0 <= xi <= x1 and y0 <= yi <= y1:
-            s += w_row[i]
+            s += value[i]
             n += 1
     return s / n if n > 0 else float("nan")

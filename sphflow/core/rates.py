@@ -10,7 +10,7 @@ of the density difference taken out (Fourtakas et al. 2019) so that diffusion do
 the hydrostatic density gradient:
   + 2 delta h c0 sum_j (rho_ji - rho_ji^H) (x_ji . grad_i W_ij) / (r_ij^2 + 0.01 h^2) m_j / rho_j,
   rho_ji^H = rho0 |g| (y_i - y_j) / c0^2 (linearised Tait law; gravity along -y).
-Walls and bodies (kind != 0) carry the pressure of Adami, Hu & Adams (2012), eq. 27:
+Walls and bodies (kind != FLUID) carry the pressure of Adami, Hu & Adams (2012), eq. 27:
   p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
 with a_w the wall particle's own acceleration (zero for a fixed tank), and the density that the
 Tait law gives for p_w. Negative wall pressures are clipped to zero so walls never pull fluid.

@@ -1,13 +1,13 @@
-"""Scenes: particle layouts, reference speeds, observables and reference scores."""
+"""Scenes: particle layouts, reference speeds, observables, checks and reference scores.
 
-from .dam_break import DamBreak
-from .hydrostatic import Hydrostatic
-from .wedge import Wedge
+A scene is chosen by its config (``conf/scene/<name>.yaml``), whose ``_target_`` names the
+class; ``make_scene`` builds it from a validated run.
+"""
 
-SCENES = {"hydrostatic": Hydrostatic, "dam_break": DamBreak, "wedge": Wedge,
-          "wedge_yettou": Wedge, "wedge_forced": Wedge}
+from hydra.utils import get_class
 
 
-def make_scene(name, **params):
-    """The scene called ``name`` (a file of conf/scene/) with its parameters."""
-    return SCENES[name](**params)
+def make_scene(target, params):
+    """The scene of class ``target`` ("module.Class", the config's ``_target_``) with its
+    keyword arguments ``params`` (the other keys of the scene config)."""
+    return get_class(target)(**params)

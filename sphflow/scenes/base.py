@@ -1,10 +1,12 @@
-"""What every scene provides, and the particle geometry helpers scenes share.
+"""What every scene provides (``Scene``), and the particle geometry helpers scenes share.
 
-A scene is plain Python and numpy: it lays out particles for a given spacing ``dx``, names the
-reference speed that sets the sound speed, samples its observables from the stepper, and scores
-the finished run against its reference. It never sees Numba code or a file.
+A scene is plain Python and numpy: it lays out particles (and a rigid body, if it has one) for a
+given spacing ``dx``, names the reference speed that sets the sound speed, contributes its
+observables and stability checks to the run, and scores the finished run against its reference.
+It reads the running simulation only through ``state.State`` and never sees Numba code or a file.
 """
 
+import abc
 import math
 from dataclasses import dataclass, field
 
@@ -12,13 +14,15 @@ import numpy as np
 
 from ..core.fields import FLUID, WALL
 from ..core.kernels import SUPPORT
+from ..theory import GRAVITY
 
 TOLERANCE = 0.02  # particle count within 2% of the requested size
 
 
 @dataclass
-class Block:
-    """A rectangular lattice of nx x ny particles at cell centres, lower-left corner (x0, y0)."""
+class Lattice:
+    """A rectangle of nx x ny particles, one at the centre of each square of side dx, lower-left
+    corner (x0, y0)."""
 
     x0: float
     y0: float
@@ -39,7 +43,9 @@ class Block:
 
 @dataclass
 class Particles:
-    """Initial particle arrays and the box the cell grid must cover."""
+    """Initial particle arrays, the box the cell grid must cover, and ``container``: the
+    inner faces (x_min, x_max, y_min) of the walls that hold the fluid (the stability guard
+    calls fluid beyond them, by more than the wall thickness, an escape)."""
 
     x: np.ndarray
     y: np.ndarray
@@ -50,6 +56,7 @@ class Particles:
     kind: np.ndarray
     box: tuple
     dx: float
+    container: tuple
     info: dict = field(default_factory=dict)
 
     @property
@@ -66,13 +73,14 @@ def wall_layers(h_dx):
     return int(math.ceil(SUPPORT * h_dx - 1e-9))
 
 
-def tank_blocks(width_cells, height_cells, layers):
-    """Wall blocks of an open-topped tank whose inside is [0, nx dx] x [0, ny dx] (in cells)."""
+def tank_walls(width, height, layers):
+    """Wall lattices of an open-topped tank whose inside is [0, width dx] x [0, height dx]
+    (all in particle spacings)."""
     return [
         # bottom, including the corners
-        Block(-layers, -layers, width_cells + 2 * layers, layers, WALL),
-        Block(-layers, 0, layers, height_cells, WALL),  # left
-        Block(width_cells, 0, layers, height_cells, WALL),  # right
+        Lattice(-layers, -layers, width + 2 * layers, layers, WALL),
+        Lattice(-layers, 0, layers, height, WALL),  # left
+        Lattice(width, 0, layers, height, WALL),  # right
     ]
 
 
@@ -83,15 +91,16 @@ def hydrostatic_density(y, surface, rho0, b, g):
     return rho0 * (p / b + 1.0) ** (1.0 / 7.0)
 
 
-def assemble(blocks, dx, rho0, b, g, surface, box, info):
-    """Expand cell-unit blocks into particles: fluid in hydrostatic equilibrium below ``surface``
-    (uniform rho0 when g = 0), walls at rho0; every particle of volume dx^2."""
+def assemble(lattices, dx, rho0, b, g, surface, box, container, info):
+    """Expand lattices (their corners in particle spacings) into particles: fluid in hydrostatic
+    equilibrium below ``surface`` (uniform rho0 when g = 0), walls at rho0; every particle of
+    volume dx^2."""
     xs, ys, ks = [], [], []
-    for blk in blocks:
-        bx, by = Block(blk.x0 * dx, blk.y0 * dx, blk.nx, blk.ny, blk.kind).positions(dx)
-        xs.append(bx)
-        ys.append(by)
-        ks.append(np.full(bx.size, blk.kind, dtype=np.int8))
+    for lat in lattices:
+        lx, ly = Lattice(lat.x0 * dx, lat.y0 * dx, lat.nx, lat.ny, lat.kind).positions(dx)
+        xs.append(lx)
+        ys.append(ly)
+        ks.append(np.full(lx.size, lat.kind, dtype=np.int8))
     x = np.concatenate(xs)
     y = np.concatenate(ys)
     kind = np.concatenate(ks)
@@ -100,7 +109,7 @@ def assemble(blocks, dx, rho0, b, g, surface, box, info):
     rho[fluid] = hydrostatic_density(y[fluid], surface, rho0, b, g)
     m = rho * dx * dx
     zeros = np.zeros(x.size)
-    return Particles(x, y, zeros.copy(), zeros.copy(), rho, m, kind, box, dx, info)
+    return Particles(x, y, zeros.copy(), zeros.copy(), rho, m, kind, box, dx, container, info)
 
 
 def spacing_for_count(count, target, area):
@@ -119,3 +128,52 @@ def spacing_for_count(count, target, area):
     if err > TOLERANCE * target:
         raise ValueError(f"no particle spacing gives {target} particles within 2% (nearest: {n})")
     return float(dx)
+
+
+class Scene(abc.ABC):
+    """The contract of a scene. A subclass is configured by one ``conf/scene/*.yaml`` (its
+    ``_target_``) whose keys are the constructor's keyword arguments, ``gravity`` among them,
+    and it sets ``default_t_end`` and ``default_output_dt`` (s).
+
+    Layout: ``v_ref`` (the reference speed of the sound speed), ``spacing`` (dx for a particle
+    count) and ``build`` (particles and the rigid body, or None). What it adds to a run:
+    ``observers`` (series variables), ``checks`` (stability criteria) and ``driven`` (True when
+    something does work on the fluid, which turns the energy check off). What it makes of a
+    finished run: ``score``. Each defaults to nothing, so a scene pays for no feature it does
+    not use."""
+
+    name = "scene"
+    driven = False
+    default_t_end: float
+    default_output_dt: float
+
+    def __init__(self, gravity):
+        self.gravity = bool(gravity)
+        self.g = GRAVITY if self.gravity else 0.0  # the g of the physics (0: no gravity)
+
+    @abc.abstractmethod
+    def v_ref(self):
+        """Reference speed (m/s): the sound speed is ``solver.c0_factor`` times it."""
+
+    @abc.abstractmethod
+    def spacing(self, target, layers):
+        """Particle spacing dx that gives ``target`` particles in all, within 2%, with walls of
+        ``layers`` layers; raises ValueError if no spacing does."""
+
+    @abc.abstractmethod
+    def build(self, dx, layers, rho0, b):
+        """(``Particles``, rigid body or None) at spacing dx, for reference density rho0 and
+        Tait stiffness B (the initial hydrostatic density)."""
+
+    def observers(self):
+        """Observers of this scene's series variables (``state.Observer``)."""
+        return []
+
+    def checks(self):
+        """This scene's stability checks (``state.Check``), beside the guard's own."""
+        return []
+
+    def score(self, series, state):
+        """Errors against the scene's reference from the series (dict of arrays) and the final
+        ``State``: a dict of ``error_*`` (and other) attributes."""
+        return {}

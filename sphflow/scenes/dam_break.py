@@ -10,49 +10,58 @@ import math
 import numpy as np
 
 from ..reference import load_reference
+from ..state import Observe
+from ..theory import GRAVITY
 from .tank import TankScene, free_fall_speed, water
 
 
 class DamBreak(TankScene):
     name = "dam_break"
-    series_meta = {
-        "front_x": ("m", "surge-front position: foremost fluid particle's edge from the left wall"),
-    }
 
-    def __init__(self, column_width=0.146, t_end_nondim=2.5, output_dt_nondim=0.25,
-                 gravity=True):
+    def __init__(self, *, column_width, t_end_nondim, output_dt_nondim, gravity):
+        super().__init__(gravity)
         self.column = float(column_width)
         self.width = 4.0 * self.column
         self.wall_height = 2.2 * self.column
-        self.t_scale = math.sqrt(self.column / (2.0 * self.g))
+        self.t_scale = math.sqrt(self.column / (2.0 * GRAVITY))
         self.default_t_end = t_end_nondim * self.t_scale
         self.default_output_dt = output_dt_nondim * self.t_scale
 
-    def water_blocks(self, dx):
-        return [water(0, 0, self.cells(self.column, dx), self.cells(2.0 * self.column, dx))]
+    def water(self, dx):
+        return [water(0, 0, self.spacings(self.column, dx),
+                      self.spacings(2.0 * self.column, dx))]
 
     def column_width(self, dx):
-        return self.cells(self.column, dx) * dx
+        return self.spacings(self.column, dx) * dx
 
     def v_ref(self):
         """Reference speed for c0: free fall over the column height 2L."""
-        return free_fall_speed(2.0 * self.column, self.g)
+        return free_fall_speed(2.0 * self.column, GRAVITY)
 
     def info(self, dx):
         return {**super().info(dx), "column_width": self.column_width(dx),
                 "column_height": self.surface(dx)}
 
-    def observe(self, stepper, totals, dx, rho0, g):
-        return {"front_x": totals["x_max"] + 0.5 * dx}
+    def observers(self):
+        return [Observe({"front_x": ("m", "surge-front position: foremost fluid particle's "
+                                          "edge from the left wall")}, self._front)]
+
+    @staticmethod
+    def _front(state):
+        return {"front_x": state.totals["x_max"] + 0.5 * state.dx}
 
     def front(self, series, dx):
         """Non-dimensional (T, Z) of the surge front from a run's series."""
         lc = self.column_width(dx)
         t = np.asarray(series["t"])
-        return t * math.sqrt(2.0 * self.g / lc), np.asarray(series["front_x"]) / lc
+        return t * math.sqrt(2.0 * GRAVITY / lc), np.asarray(series["front_x"]) / lc
 
-    def score(self, series, snap, kind, dx, rho0, g, t_max_nondim=2.5):
+    def score(self, series, state, t_max_nondim=2.5):
         """Relative RMS and max front error against each reference, up to T = 2.5."""
+        return self.front_errors(series, state.dx, t_max_nondim)
+
+    def front_errors(self, series, dx, t_max_nondim=2.5):
+        """``score`` from the series and the spacing alone."""
         tt, zz = self.front(series, dx)
         out = {}
         for tag, ref in (("ko", "dambreak_koshizuka_oka_1996_front"),

@@ -1,37 +1,37 @@
-"""Open tanks of water: the shared geometry of the hydrostatic and dam-break scenes."""
+"""Open tanks of water: the shared geometry of the hydrostatic, dam-break and wedge scenes."""
 
 import math
 
 from ..core.fields import FLUID
-from .base import Block, assemble, spacing_for_count, tank_blocks
+from .base import Lattice, Scene, assemble, spacing_for_count, tank_walls
 
 
-class TankScene:
-    """Water blocks in an open-topped tank of walls several layers thick.
+class TankScene(Scene):
+    """Water lattices in an open-topped tank of walls several layers thick.
 
-    Subclasses set the tank (``width``, ``wall_height``) and the water (``water_blocks``), in
-    metres; layouts are rounded to whole particle spacings.
+    Subclasses set the tank (``width``, ``wall_height``) and the water (``water``), in metres;
+    layouts are rounded to whole particle spacings.
     """
 
-    name = "tank"
     width = 1.0
     wall_height = 1.0
-    g = 9.81
 
     # -- layout --------------------------------------------------------------------------
-    def cells(self, length, dx):
+    def spacings(self, length, dx):
+        """A length in whole particle spacings (at least one)."""
         return max(1, int(round(length / dx)))
 
-    def water_blocks(self, dx):
+    def water(self, dx):
+        """The water at rest, as lattices (in particle spacings)."""
         raise NotImplementedError
 
-    def blocks(self, dx, layers):
-        fluid = self.water_blocks(dx)
-        walls = tank_blocks(self.cells(self.width, dx), self.cells(self.wall_height, dx), layers)
-        return fluid + walls
+    def lattices(self, dx, layers):
+        walls = tank_walls(self.spacings(self.width, dx), self.spacings(self.wall_height, dx),
+                           layers)
+        return self.water(dx) + walls
 
     def count(self, dx, layers):
-        return sum(b.count for b in self.blocks(dx, layers))
+        return sum(lat.count for lat in self.lattices(dx, layers))
 
     def spacing(self, target, layers):
         """Particle spacing giving ``target`` particles in all (fluid, walls and whatever the
@@ -42,25 +42,30 @@ class TankScene:
 
     def surface(self, dx):
         """Free-surface height of the water at rest (for the hydrostatic initial density)."""
-        return max(b.y0 + b.ny for b in self.water_blocks(dx)) * dx
+        return max(lat.y0 + lat.ny for lat in self.water(dx)) * dx
 
     def box(self, dx, layers):
         """Box of the cell grid: the tank, with head room for splashes above the walls."""
         pad = layers * dx
-        top = self.cells(self.wall_height, dx) * dx
-        return (-pad, -pad, self.cells(self.width, dx) * dx + pad, top + 0.5 * top)
+        top = self.spacings(self.wall_height, dx) * dx
+        return (-pad, -pad, self.spacings(self.width, dx) * dx + pad, top + 0.5 * top)
 
-    def particles(self, dx, layers, rho0, b, gravity):
-        g = self.g if gravity else 0.0
-        return assemble(self.blocks(dx, layers), dx, rho0, b, g, self.surface(dx),
-                        self.box(dx, layers), self.info(dx))
+    def tank(self, dx, layers, rho0, b):
+        """The particles of the tank and its water."""
+        return assemble(self.lattices(dx, layers), dx, rho0, b, self.g, self.surface(dx),
+                        self.box(dx, layers), (0.0, self.spacings(self.width, dx) * dx, 0.0),
+                        self.info(dx))
+
+    def build(self, dx, layers, rho0, b):
+        return self.tank(dx, layers, rho0, b), None
 
     def info(self, dx):
-        return {"tank_width": self.cells(self.width, dx) * dx}
+        return {"tank_width": self.spacings(self.width, dx) * dx}
 
 
-def water(x_cells, y_cells, nx, ny):
-    return Block(x_cells, y_cells, nx, ny, FLUID)
+def water(x0, y0, nx, ny):
+    """A lattice of fluid, corner and size in particle spacings."""
+    return Lattice(x0, y0, nx, ny, FLUID)
 
 
 def free_fall_speed(height, g):

@@ -16,19 +16,37 @@ import numpy as np
 from .. import theory
 from ..core.body import RigidBody
 from ..core.fields import BODY
+from ..core.guard import inside_wedge
 from ..reference import load_reference
+from ..state import Breach, Observe
+from ..theory import GRAVITY
 from .base import Particles
 from .tank import TankScene, free_fall_speed, water
 
 YETTOU = "wedge_yettou2006_25deg_velocity"
 
+KINEMATICS = {
+    "body_z": ("m", "keel elevation above the calm water surface"),
+    "body_w": ("m s-1", "vertical velocity of the wedge (positive up)"),
+    "body_az": ("m s-2", "vertical acceleration of the wedge"),
+    "body_fz": ("N m-1", "vertical hydrodynamic force on the wedge per metre of depth"),
+}
+PLANAR_KINEMATICS = {
+    "body_x": ("m", "horizontal position of the wedge's centre of mass"),
+    "body_u": ("m s-1", "horizontal velocity of the wedge"),
+    "body_theta": ("rad", "heel angle of the wedge (counter-clockwise)"),
+    "body_omega": ("rad s-1", "angular velocity of the wedge"),
+    "body_fx": ("N m-1", "horizontal hydrodynamic force per metre of depth"),
+    "body_my": ("N", "hydrodynamic moment about the centre of mass per metre"),
+}
+
 
 class Wedge(TankScene):
     name = "wedge"
 
-    def __init__(self, deadrise=20.0, breadth=1.2, mass=94.0, v0=5.05, drop_height=0.0,
-                 tank_width=2.5, water_depth=1.1, dof="heave", heel=0.0, motion="free",
-                 reference=None, t_end=0.04, output_dt=0.01, gravity=True):
+    def __init__(self, *, deadrise, breadth, mass, v0, drop_height, tank_width, water_depth,
+                 dof, heel, motion, reference, t_end, output_dt, gravity):
+        super().__init__(gravity)
         self.deadrise = float(deadrise)
         self.beta = math.radians(self.deadrise)
         self.breadth = float(breadth)
@@ -41,12 +59,12 @@ class Wedge(TankScene):
         self.heel = math.radians(float(heel))
         self.motion = motion
         self.reference = reference
-        self.gravity = bool(gravity)
+        self.driven = self.motion == "forced"  # a prescribed motion does work on the fluid
         self.default_t_end = float(t_end)
         self.default_output_dt = float(output_dt)
         self.height = 0.5 * self.breadth * math.tan(self.beta)  # chine above keel
         self.wall_height = self.depth + max(0.15 * self.depth, self.drop_height + self.height)
-        g = self.g if self.gravity else 0.0
+        g = self.g
         if self.motion == "forced" or g == 0.0:
             self.v_release = self.v0
             self.t_contact = self.drop_height / self.v0 if self.v0 > 0 else 0.0
@@ -54,28 +72,13 @@ class Wedge(TankScene):
             self.v_release = math.sqrt(max(self.v0 ** 2 - 2.0 * g * self.drop_height, 0.0))
             self.t_contact = (math.sqrt(self.v_release ** 2 + 2 * g * self.drop_height)
                               - self.v_release) / g
-        self.series_meta = {
-            "body_z": ("m", "keel elevation above the calm water surface"),
-            "body_w": ("m s-1", "vertical velocity of the wedge (positive up)"),
-            "body_az": ("m s-2", "vertical acceleration of the wedge"),
-            "body_fz": ("N m-1", "vertical hydrodynamic force on the wedge per metre of depth"),
-        }
-        if self.dof == "planar":
-            self.series_meta.update({
-                "body_x": ("m", "horizontal position of the wedge's centre of mass"),
-                "body_u": ("m s-1", "horizontal velocity of the wedge"),
-                "body_theta": ("rad", "heel angle of the wedge (counter-clockwise)"),
-                "body_omega": ("rad s-1", "angular velocity of the wedge"),
-                "body_fx": ("N m-1", "horizontal hydrodynamic force per metre of depth"),
-                "body_my": ("N", "hydrodynamic moment about the centre of mass per metre"),
-            })
 
     # -- layout --------------------------------------------------------------------------
-    def water_blocks(self, dx):
-        return [water(0, 0, self.cells(self.width, dx), self.cells(self.depth, dx))]
+    def water(self, dx):
+        return [water(0, 0, self.spacings(self.width, dx), self.spacings(self.depth, dx))]
 
     def keel(self, dx):
-        return 0.5 * self.cells(self.width, dx) * dx, self.surface(dx) + self.drop_height
+        return 0.5 * self.spacings(self.width, dx) * dx, self.surface(dx) + self.drop_height
 
     def body_offsets(self, dx, layers):
         """Wedge particles relative to the keel at zero heel: ``layers`` rows parallel to each
@@ -110,8 +113,9 @@ class Wedge(TankScene):
         side = 0.5 * self.breadth / math.cos(self.beta)
         return self.mass * (2 * side ** 2 + self.breadth ** 2) / 36.0
 
-    def particles(self, dx, layers, rho0, b, gravity):
-        tank = super().particles(dx, layers, rho0, b, gravity)  # spacing() counts the body too
+    def build(self, dx, layers, rho0, b):
+        """The tank, its water and the wedge's particles, and the wedge as a rigid body."""
+        tank = self.tank(dx, layers, rho0, b)  # spacing() counts the body too
         lx, ly, ds = self.body_offsets(dx, layers)
         xk, yk = self.keel(dx)
         yc = self.centroid_offset()
@@ -126,44 +130,46 @@ class Wedge(TankScene):
             np.concatenate([tank.u, zeros]), np.concatenate([tank.v, zeros - self.v_release]),
             np.concatenate([tank.rho, rho]), np.concatenate([tank.m, rho * dx * ds]),
             np.concatenate([tank.kind, np.full(n_body, BODY, dtype=np.int8)]),
-            self.box(dx, layers), dx,
+            self.box(dx, layers), dx, tank.container,
             {**tank.info, "water_depth": self.surface(dx), "wedge_particles": n_body,
              "deadrise": self.deadrise, "breadth": self.breadth, "body_mass": self.mass,
              "v0": self.v0, "t_contact": self.t_contact})
-        self._layout = (tank.n, lx, ly - yc, xk, yk + yc)
-        return parts
+        dof = "prescribed" if self.motion == "forced" else self.dof
+        body = RigidBody(tank.n, lx, ly - yc, self.mass, self.inertia(), xk, yk + yc, 0.0,
+                         -self.v_release, dof, self.g, theta=self.heel)
+        return parts, body
 
     def v_ref(self):
         """Reference speed for c0: twice the impact speed, because the flow near the spray
         roots runs several times faster than the wedge (with the default c0_factor of 10,
         c0 = 20 v0; c0 = 10 v0 gave 4.2% RMS against Yettou et al. at 51,800 particles and
         c0 = 20 v0 3.3%), or the free-fall speed over the water depth if larger."""
-        return max(2.0 * self.v0, free_fall_speed(self.depth, self.g))
-
-    def make_body(self, g):
-        """The rigid body for the particles of the last ``particles`` call."""
-        first, lx, ly, xc, yc = self._layout
-        dof = "prescribed" if self.motion == "forced" else self.dof
-        return RigidBody(first, lx, ly, self.mass, self.inertia(), xc, yc, 0.0,
-                         -self.v_release, dof, g, theta=self.heel)
+        return max(2.0 * self.v0, free_fall_speed(self.depth, GRAVITY))
 
     def wedge_frame(self, body):
-        """Keel position and heel of the wedge in its current state (for the guard)."""
-        x, y, th = body.state[0], body.state[1], body.state[2]
+        """Keel position and heel of the wedge for a ``state.BodyState``."""
         yc = self.centroid_offset()
-        return x + math.sin(th) * yc, y - math.cos(th) * yc, th
+        return body.x + math.sin(body.theta) * yc, body.y - math.cos(body.theta) * yc, body.theta
 
-    # -- observables ---------------------------------------------------------------------
-    def observe(self, stepper, totals, dx, rho0, g):
-        body = stepper.body
-        x, y, th, u, v, om = body.state
-        keel = self.wedge_frame(body)[1]
-        out = {"body_z": keel - self.surface(dx), "body_w": v, "body_az": body.accel[1],
-               "body_fz": body.force[1]}
+    # -- what the wedge adds to a run ----------------------------------------------------
+    def observers(self):
+        variables = dict(KINEMATICS)
         if self.dof == "planar":
-            out.update({"body_x": x, "body_u": u, "body_theta": th, "body_omega": om,
-                        "body_fx": body.force[0], "body_my": body.force[2]})
+            variables.update(PLANAR_KINEMATICS)
+        return [Observe(variables, self._kinematics)]
+
+    def _kinematics(self, state):
+        body = state.body
+        keel = self.wedge_frame(body)[1]
+        out = {"body_z": keel - self.surface(state.dx), "body_w": body.v, "body_az": body.ay,
+               "body_fz": body.fy}
+        if self.dof == "planar":
+            out.update({"body_x": body.x, "body_u": body.u, "body_theta": body.theta,
+                        "body_omega": body.omega, "body_fx": body.fx, "body_my": body.moment})
         return out
+
+    def checks(self):
+        return [InsideWedge(self)]
 
     def theory_band(self, t, g):
         """Downward speed of von Karman and Wagner at times t after first contact (NaN past
@@ -174,7 +180,10 @@ class Wedge(TankScene):
                                  breadth=self.breadth)
         return vk, wg
 
-    def score(self, series, snap, kind, dx, rho0, g):
+    def score(self, series, state):
+        """The velocity against momentum theory (free fall) or the force against it (forced
+        entry), and against the experiment where the scene names one."""
+        rho0, g = state.constants.rho0, state.gravity
         t = np.asarray(series["t"]) - self.t_contact
         down = -np.asarray(series["body_w"])
         fz = np.asarray(series["body_fz"])
@@ -208,3 +217,21 @@ class Wedge(TankScene):
                 out["error_velocity_rms"] = float(np.sqrt(np.mean(rel * rel)))
                 out["error_velocity_max"] = float(np.max(np.abs(rel)))
         return out
+
+
+class InsideWedge:
+    """The wedge's stability check: fluid deeper than half a particle spacing inside the
+    wedge's triangle has leaked through its wall."""
+
+    def __init__(self, wedge):
+        self.wedge = wedge
+        self.tanb = math.tan(wedge.beta)
+        self.flags = np.zeros(0, dtype=np.int8)
+
+    def __call__(self, state):
+        if self.flags.size != state.n:
+            self.flags = np.zeros(state.n, dtype=np.int8)
+        xk, yk, th = self.wedge.wedge_frame(state.body)
+        n = inside_wedge(state.x, state.y, state.kind, xk, yk, th, self.tanb, self.wedge.height,
+                         0.5 * state.dx, self.flags)
+        return Breach("fluid inside the wedge", n, int(np.argmax(self.flags))) if n else None

@@ -11,6 +11,8 @@ import nbformat
 import pytest
 from nbclient import NotebookClient
 
+pytestmark = pytest.mark.slow  # a whole sweep, its analyses and notebooks
+
 ROOT = Path(__file__).resolve().parents[2]
 
 

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from sphflow.core.fields import AX, AY, BODY, M, U, V, X, Y
+from sphflow.core.fields import AX, AY, BODY, FLUID, KIND, M, PID, U, V, X, Y
 from tests.helpers import cloud
 
 
@@ -18,7 +18,7 @@ def _scene(dof="prescribed", v_body=-1.0, n_side=12, gy=0.0, tensile=0.0, rho_lo
 def test_force_on_the_body_is_the_reaction_of_the_force_on_the_fluid(tensile, rho_low):
     st, body = _scene(tensile=tensile, rho_low=rho_low)
     st.prepare()
-    fluid = st.ik[0] == 0
+    fluid = st.ik[KIND] == FLUID
     m = st.f[M][fluid]
     on_fluid = np.array([np.sum(m * st.f[AX][fluid]), np.sum(m * st.f[AY][fluid])])
     assert np.abs(body.force[:2]).max() > 0  # the body is in contact
@@ -31,10 +31,10 @@ def test_placement_is_a_rigid_motion():
     body.state[:] = (0.07, 0.15, 0.3, 0.5, -1.0, 2.0)
     body.accel[:] = (0.1, -9.0, 4.0)
     body.place(st)
-    sel = st.ik[0] == BODY
+    sel = st.ik[KIND] == BODY
     rx, ry = st.f[X][sel] - 0.07, st.f[Y][sel] - 0.15
     r = np.hypot(rx, ry)
-    lx, ly = body.lx[st.ik[1][sel] - body.first], body.ly[st.ik[1][sel] - body.first]
+    lx, ly = body.lx[st.ik[PID][sel] - body.first], body.ly[st.ik[PID][sel] - body.first]
     np.testing.assert_allclose(r, np.hypot(lx, ly), rtol=1e-12)
     np.testing.assert_allclose(st.f[U][sel], 0.5 - 2.0 * ry, rtol=1e-12)
     np.testing.assert_allclose(st.f[V][sel], -1.0 + 2.0 * rx, rtol=1e-12)

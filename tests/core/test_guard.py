@@ -64,7 +64,7 @@ def test_inside_wedge_counts_fluid_below_the_surface_of_the_triangle():
     f[Y, :] = [0.5, -0.1, 0.55, 1.5]  # inside, below the keel, just inside the side, above
     ik[KIND, :] = FLUID
     flags = np.zeros(4, dtype=np.int8)
-    n = g.inside_wedge(f, ik, 0.0, 0.0, 0.0, 1.0, 1.0, 0.01, flags)
+    n = g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, 0.0, 1.0, 1.0, 0.01, flags)
     assert n == 2 and list(flags) == [1, 0, 1, 0]
     # heeled by 90 degrees the same points are no longer inside
-    assert g.inside_wedge(f, ik, 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01, flags) < 2
+    assert g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01, flags) < 2

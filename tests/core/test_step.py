@@ -1,18 +1,78 @@
-"""The assembled step on more threads than this machine has cores: results must not depend on
-the thread count however many threads share the strips, the blocks, the gather loop and the sort
-bands."""
+"""The assembled stepper: its phases, time step, views and bookkeeping, and results that do not
+depend on the thread count however many threads share the strips, the blocks, the gather loop
+and the sort bands (more threads than this machine has cores)."""
 
 import json
 import os
 import subprocess
 import sys
 
+import numpy as np
+import pytest
+
+from sphflow.core import rates
+from sphflow.core.fields import FLUID, KIND, M, PID, RHO, X
+from sphflow.core.step import specialise
+from tests.helpers import cloud
+
+
+def test_a_step_takes_two_evaluations_and_keeps_every_particle():
+    st = cloud(n_side=12, wall_layers=3, gy=-9.81, delta=0.1, parallel="strips")
+    st.prepare()
+    assert st.evaluations == 0  # the first evaluation (prepare) is not a step's
+    before = st.snapshot()
+    mass = st.f[M].sum()
+    st.step(st.next_dt())
+    st.step(st.next_dt())
+    assert st.evaluations == 4
+    assert sorted(st.ik[PID]) == list(range(st.n))  # a permutation: no particle lost
+    after = st.snapshot()
+    walls = st.kind() != FLUID
+    np.testing.assert_array_equal(after["x"][walls], before["x"][walls])  # walls stay
+    assert not np.array_equal(after["x"][~walls], before["x"][~walls])  # the fluid moves
+    assert st.f[M].sum() == pytest.approx(mass, rel=1e-14)  # mass moves with the particles
+    assert set(st.timers) == {"neighbours", "rates", "integration"}  # no body, no body timer
+    assert all(v > 0 for v in st.timers.values())
+
+
+def test_snapshot_and_kind_undo_the_cell_sort():
+    st = cloud(n_side=10, wall_layers=2)
+    x0 = st.f[X][np.argsort(st.ik[PID])].copy()
+    st.prepare()
+    assert not np.array_equal(st.ik[PID], np.arange(st.n))  # the sort did reorder
+    np.testing.assert_array_equal(st.snapshot()["x"], x0)  # original order, unchanged values
+    kinds = st.kind()
+    assert (kinds[st.ik[PID]] == st.ik[KIND]).all()
+
+
+def test_time_step_is_the_cfl_of_the_smallest_limit():
+    st = cloud(n_side=10, cfl=0.3)
+    st.prepare()
+    vmax, amax, mumax = st.limits
+    p = st.params
+    want = 0.3 * min(p.h / (p.c0 + max(vmax, mumax)), np.sqrt(p.h / amax))
+    assert st.next_dt() == pytest.approx(want, rel=1e-15)
+    st.f[RHO, 0] = np.nan  # a broken particle is the guard's business, not dt's
+    st.prepare()
+    assert np.isfinite(st.next_dt())
+
+
+def test_specialise_takes_the_literals_by_name():
+    st = cloud(n_side=4)
+    args = st._wall_args()
+    entry = specialise(rates.wall_pressure, args, ("kernel",))
+    entry(*args)  # callable with the same arguments
+    with pytest.raises(TypeError, match="kernal"):
+        specialise(rates.wall_pressure, args, ("kernal",))
+    with pytest.raises(TypeError):
+        specialise(rates.wall_pressure, args[:-1], ("kernel",))
+
+
 _PROGRAM = r"""
-import hashlib, json, sys
+import hashlib, json
 import numba
-from sphflow.config import run_spec
 from sphflow.core import step
-from sphflow.run import build, make_stepper
+from tests.helpers import stepper_for
 
 step.BAND_SORT_WORK = 0  # the band-parallel sort at every thread count above 1
 out = {}
@@ -20,10 +80,8 @@ for scene in ("dam_break", "wedge"):
     for parallel in ("strips", "gather", "blocks"):
         for threads in (1, 3, 7):
             numba.set_num_threads(threads)
-            spec = run_spec([f"scene={scene}", "size=tiny", f"solver.parallel={parallel}",
-                             "solver.block_width=3"])
-            sc, parts, params = build(spec)
-            st, _ = make_stepper(sc, parts, params)
+            st = stepper_for(f"scene={scene}", "size=tiny", f"solver.parallel={parallel}",
+                             "solver.block_width=3")
             st.prepare()
             for _ in range(15):
                 st.step(st.next_dt())
@@ -33,10 +91,12 @@ print(json.dumps(out))
 """
 
 
+@pytest.mark.slow
 def test_steps_are_bitwise_identical_on_1_3_and_7_threads():
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     env = dict(os.environ, NUMBA_NUM_THREADS="7")
     done = subprocess.run([sys.executable, "-c", _PROGRAM], env=env, capture_output=True,
-                          text=True, timeout=600)
+                          text=True, timeout=600, cwd=root)
     assert done.returncode == 0, done.stderr[-2000:]
     digests = json.loads(done.stdout.strip().splitlines()[-1])
     for scene in ("dam_break", "wedge"):

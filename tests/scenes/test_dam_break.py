@@ -1,9 +1,10 @@
 import numpy as np
+import pytest
 import xarray as xr
 
 from sphflow.reference import load_reference
 from sphflow.run import run
-from sphflow.scenes import make_scene
+from tests.helpers import scene as make_scene
 
 
 def test_reference_data_are_koshizuka_oka():
@@ -18,10 +19,11 @@ def test_score_is_zero_for_a_front_that_follows_the_data():
     ko = load_reference("dambreak_koshizuka_oka_1996_front")
     lc = scene.column_width(dx)
     t = ko["T"] / np.sqrt(2 * 9.81 / lc)
-    errors = scene.score({"t": t, "front_x": ko["Z"] * lc}, None, None, dx, 1000.0, 9.81)
+    errors = scene.front_errors({"t": t, "front_x": ko["Z"] * lc}, dx)
     assert errors["error_front_rms"] < 1e-12
 
 
+@pytest.mark.slow
 def test_surge_front_follows_koshizuka_oka_at_tiny_size(spec_for, tmp_path):
     """The front at ~2,000 particles to T = 2.5 stays within 12% RMS of the experiment
     (measured 7.1% at small size; see README)."""

@@ -1,6 +1,9 @@
+import pytest
+
 from sphflow.run import run
 
 
+@pytest.mark.slow
 def test_settled_tank_pressure_is_hydrostatic(spec_for, tmp_path):
     """Seed-scale check of issue 2: after settling, the RMS pressure error in the lower half of
     the water is under 2% of rho0 g H (default solver, size tiny)."""

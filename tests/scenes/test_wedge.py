@@ -7,7 +7,7 @@ import xarray as xr
 from sphflow.core.eos import tait_b
 from sphflow.core.fields import BODY, FLUID
 from sphflow.run import run
-from sphflow.scenes import make_scene
+from tests.helpers import scene as make_scene
 
 
 def _inside_wedge(x, y, xc, keel, deadrise, breadth, margin=0.0):
@@ -20,7 +20,7 @@ def _inside_wedge(x, y, xc, keel, deadrise, breadth, margin=0.0):
 def test_wedge_particles_line_the_inside_of_the_triangle():
     scene = make_scene("wedge")
     dx = scene.spacing(10_000, 3)
-    parts = scene.particles(dx, 3, 1000.0, tait_b(1000.0, 50.0), True)
+    parts, _ = scene.build(dx, 3, 1000.0, tait_b(1000.0, 50.0))
     body = parts.kind == BODY
     xk, yk = scene.keel(dx)
     tb = math.tan(scene.beta)
@@ -43,6 +43,7 @@ def free_fall(tmp_path_factory):
     return out
 
 
+@pytest.mark.slow
 def test_free_fall_velocity_inside_the_momentum_theory_band(free_fall):
     with xr.open_dataset(free_fall / "series.nc") as s:
         assert s.attrs["error_velocity_theory"] < 0.03  # fraction of v0, until chine wetting
@@ -50,6 +51,7 @@ def test_free_fall_velocity_inside_the_momentum_theory_band(free_fall):
         assert np.all(np.diff(s.body_z.values) < 0)  # it keeps going down
 
 
+@pytest.mark.slow
 def test_no_fluid_particle_inside_the_wedge_in_any_snapshot(free_fall):
     with xr.open_dataset(free_fall / "particles.nc") as p, \
             xr.open_dataset(free_fall / "series.nc") as s:
@@ -64,6 +66,7 @@ def test_no_fluid_particle_inside_the_wedge_in_any_snapshot(free_fall):
             assert not inside.any(), f"fluid inside the wedge at t = {t}"
 
 
+@pytest.mark.slow
 def test_body_momentum_change_equals_the_impulse_of_force_and_weight(free_fall):
     with xr.open_dataset(free_fall / "series.nc") as s:
         mass = s.attrs["body_mass"]

@@ -1,0 +1,49 @@
+"""Progress of a run, as a callback on a wall-clock schedule: a tqdm bar on a terminal
+(refreshed every 0.2 s); otherwise (CI, pipes) a log line every 5 s with the rate and the ETA."""
+
+import logging
+import sys
+import time
+
+from .simulation import Callback, WallTimeInterval
+
+log = logging.getLogger("sphflow")
+
+
+class Progress(Callback):
+    """``mode``: auto (bar on a terminal, else log), bar or log; ``t_end``: the end time."""
+
+    def __init__(self, mode, t_end, log_every=5.0):
+        if mode == "auto":
+            mode = "bar" if sys.stderr.isatty() else "log"
+        self.mode = mode
+        self.t_end = t_end
+        self.schedule = WallTimeInterval(0.2 if mode == "bar" else log_every)
+        self.bar = None
+
+    def warm_up(self, sim):
+        if self.mode == "bar":
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=self.t_end, unit="s", unit_scale=False, dynamic_ncols=True,
+                            bar_format="{l_bar}{bar}| t={n:.4g}/{total:.4g} s "
+                                       "[{elapsed}<{remaining}{postfix}]")
+
+    def __call__(self, sim):
+        t, steps = sim.clock.t, sim.clock.step
+        elapsed = max(time.perf_counter() - sim.started, 1e-12)
+        if self.bar is not None:
+            self.bar.n = min(t, self.t_end)
+            self.bar.set_postfix_str(f"{steps / elapsed:.0f} steps/s", refresh=False)
+            self.bar.refresh()
+        else:
+            rate = t / elapsed
+            eta = (self.t_end - t) / rate if rate > 0 else float("inf")
+            log.info("t = %.5g / %.5g s, step %d, %.0f steps/s, ETA %.0f s", t, self.t_end,
+                     steps, steps / elapsed, eta)
+
+    def finalize(self, sim):
+        if self.bar is not None:
+            self.bar.n = min(sim.clock.t, self.t_end)
+            self.bar.refresh()
+            self.bar.close()

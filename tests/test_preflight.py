@@ -1,0 +1,45 @@
+"""The checks before a run: the command line, the thread pool and the plan of a run."""
+
+import pytest
+
+from sphflow import preflight
+from sphflow.config import ConfigError, run_spec
+from sphflow.preflight import UsageError, check_command_line, max_threads, plan
+
+
+def test_max_threads_reads_sweeps_and_ranges():
+    assert max_threads(["threads=1,2,16"]) == 16
+    assert max_threads(["threads=range(1,5)"]) == 4
+    assert max_threads(["size=tiny"]) == 0
+
+
+@pytest.mark.parametrize("overrides, key", [
+    (["+nonsense=1"], "nonsense"), (["+scene.nosuch=2"], "scene.nosuch"),
+    (["++output.nosuch=3"], "output.nosuch"), (["solver.kernl=cubic"], "solver.kernl")])
+def test_unknown_keys_are_refused_however_they_are_written(overrides, key):
+    with pytest.raises(UsageError, match=f"unknown key '{key}'"):
+        check_command_line(overrides, multirun=False, output=False)
+
+
+def test_known_keys_may_be_forced_and_named_experiments_added():
+    assert check_command_line(["++solver.cfl=0.2"], multirun=False, output=False) is not None
+    assert check_command_line(["+experiment=deadrise"], multirun=True, output=False) is None
+    with pytest.raises(UsageError, match="experiment=nosuch is not known"):
+        check_command_line(["+experiment=nosuch"], multirun=True, output=False)
+
+
+def test_the_plan_of_a_run_is_computed_once(monkeypatch):
+    calls = []
+    make = preflight._make_plan
+    monkeypatch.setattr(preflight, "_make_plan", lambda spec: calls.append(spec) or make(spec))
+    overrides = ["scene=hydrostatic", "size=1234", "solver.cfl=0.2"]
+    checked = check_command_line(overrides, multirun=False, output=False)
+    assert plan(run_spec(overrides)) is checked  # the job reuses the command line's plan
+    assert len(calls) == 1
+    assert checked.params.cfl == 0.2 and checked.t_end == 1.0  # the scene's default end time
+
+
+def test_a_plan_checks_the_values_that_need_the_scene():
+    with pytest.raises(ConfigError) as err:
+        plan(run_spec(["scene=hydrostatic", "t_end=1e-9"]))
+    assert err.value.key == "t_end" and "time step" in str(err.value)
