@@ -173,10 +173,13 @@ def _start_rates(f, w, ik, gx, gy):
 
 
 @nb.njit(inline="always", cache=True)
-def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, lc, kernel, use_delta,
+def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel, use_delta,
                 tensile):
-    """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order."""
+    """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
+    run's ``Constants`` c. (The loop's ``PairLoop`` is derived here, inside the parallel loop:
+    passed into it from outside, the blocks loop measured 3-5% slower.)"""
     kind = ik[KIND]
+    lc = pair_loop(c)
     for cy in range(cy0, cy1):
         row = cy * ncx
         for cx in range(cx0, cx1):
@@ -218,7 +221,6 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             f[AY, i] = gy
             f[DRHO, i] = 0.0
             w[VMAX_MU, i] = 0.0
-    lc = pair_loop(c)
     ncx, ncy = grid.nx, grid.ny
     nstrips = (ncy + rows - 1) // rows
     for colour in range(2):
@@ -228,7 +230,7 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         for k in nb.prange(count):
             s = 2 * orders[colour, k] + colour
             _cell_block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0,
-                        ncx, lc, kernel, use_delta, tensile)
+                        ncx, c, kernel, use_delta, tensile)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -242,9 +244,6 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
     _start_rates(f, w, ik, c.gx, c.gy)
-    # built here, as in the strips loop: returned by _start_rates, the named tuple made
-    # Numba's parfor lowering of the loop below fail (NameError: PairLoop, Numba 0.68)
-    lc = pair_loop(c)
     ncx, ncy = grid.nx, grid.ny
     block_weights(ik, cell_start, ncx, ncy, rows, cols, weights)
     share_cuts(weights, orders, counts, threads, cuts)
@@ -252,7 +251,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         for t in nb.prange(threads):
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
-                _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, lc, kernel,
+                _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel,
                             use_delta, tensile)
 
 
