@@ -72,23 +72,26 @@ class Guard(Callback):
         state = sim.state
         self.p_max_step = self._scan(sim)
         self.p_max = max(self.p_max, self.p_max_step)
-        when = f"at step {state.step}, t = {state.t:.6g} s"
         for crit, name in NAMES.items():
             n, i = scans.first_worst(self.counts, self.worst, self.badness, crit)
             if n:
-                return f"{name}: {n} fluid particles {when}; worst {state.where(i)}"
+                return f"{name}: {n} fluid particles {_when(state)}; worst {state.where(i)}"
         for check in self.checks:
             found = check(state)
             if found:
-                return (f"{found.what}: {found.count} fluid particles {when}; "
+                return (f"{found.what}: {found.count} fluid particles {_when(state)}; "
                         f"worst {state.where(found.worst)}")
         p = sim.stepper.params
         dt = state.next_dt()
         floor = self.s["dt_floor"] * p.h / p.c0
         if not math.isfinite(dt) or dt < floor:
             return (f"time step collapsed: dt = {dt:.3g} s below the floor {floor:.3g} s "
-                    f"(guard.dt_floor = {self.s['dt_floor']:g} h/c0) {when}")
+                    f"(guard.dt_floor = {self.s['dt_floor']:g} h/c0) {_when(state)}")
         return None
+
+
+def _when(state):
+    return f"at step {state.step}, t = {state.t:.6g} s"
 
 
 class EnergyGuard(Callback):
@@ -126,5 +129,5 @@ class EnergyGuard(Callback):
         if e - self.e0 > self.growth * scale:
             return (f"energy growing without a source: total energy {e:.6g} J/m against "
                     f"{self.e0:.6g} J/m at the start (guard.energy_growth = {self.growth:g} "
-                    f"of the largest kinetic energy) at step {state.step}, t = {state.t:.6g} s")
+                    f"of the largest kinetic energy) {_when(state)}")
         return None

@@ -16,10 +16,20 @@ from typing import Optional, Protocol
 from .core.fields import KIND, P, PID, RHO, U, V, X, Y
 
 
-def _read_only(a):
-    view = a.view()
-    view.flags.writeable = False
-    return view
+class _Field:
+    """A named field of ``State``: a read-only view of row ``row`` of the stepper's array
+    ``array`` (f, w or ik), taken when it is read (the cell sort swaps the buffers)."""
+
+    def __init__(self, array, row):
+        self.array = array
+        self.row = row
+
+    def __get__(self, state, owner=None):
+        if state is None:
+            return self
+        view = getattr(state._st, self.array)[self.row].view()
+        view.flags.writeable = False
+        return view
 
 
 @dataclass(frozen=True)
@@ -90,37 +100,14 @@ class State:
         return self._clock.dt
 
     # fields (views of the current buffers: the sort swaps them every evaluation)
-    @property
-    def x(self):
-        return _read_only(self._st.f[X])
-
-    @property
-    def y(self):
-        return _read_only(self._st.f[Y])
-
-    @property
-    def u(self):
-        return _read_only(self._st.f[U])
-
-    @property
-    def v(self):
-        return _read_only(self._st.f[V])
-
-    @property
-    def rho(self):
-        return _read_only(self._st.f[RHO])
-
-    @property
-    def p(self):
-        return _read_only(self._st.w[P])
-
-    @property
-    def kind(self):
-        return _read_only(self._st.ik[KIND])
-
-    @property
-    def pid(self):
-        return _read_only(self._st.ik[PID])
+    x = _Field("f", X)
+    y = _Field("f", Y)
+    u = _Field("f", U)
+    v = _Field("f", V)
+    rho = _Field("f", RHO)
+    p = _Field("w", P)
+    kind = _Field("ik", KIND)
+    pid = _Field("ik", PID)
 
     @property
     def gravity(self):
