@@ -64,6 +64,17 @@ def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badne
     return pmax.max()
 
 
+@nb.njit(inline="always", cache=True)
+def _depth_in_wedge(px, py, xk, yk, c, s, tanb, height):
+    """Depth of a point inside a wedge (keel (xk, yk), heel with cosine c and sine s, deadrise
+    tan(beta) = tanb, chine height ``height`` above the keel); negative outside."""
+    dx = px - xk
+    dy = py - yk
+    bx = c * dx + s * dy  # body frame: keel at the origin, apex down
+    by = -s * dx + c * dy
+    return min((by - abs(bx) * tanb) / math.sqrt(1.0 + tanb * tanb), height - by)
+
+
 @nb.njit(parallel=True, cache=True)
 def inside_wedge(x, y, kind, xk, yk, theta, tanb, height, margin, flags):
     """Flag fluid particles deeper than ``margin`` inside a wedge with keel (xk, yk), heel theta,
@@ -73,19 +84,22 @@ def inside_wedge(x, y, kind, xk, yk, theta, tanb, height, margin, flags):
     n = x.size
     for i in nb.prange(n):
         flags[i] = 0
-        if kind[i] != FLUID:
-            continue
-        dx = x[i] - xk
-        dy = y[i] - yk
-        bx = c * dx + s * dy  # body frame: keel at the origin, apex down
-        by = -s * dx + c * dy
-        depth = min((by - abs(bx) * tanb) / math.sqrt(1.0 + tanb * tanb), height - by)
-        if depth > margin:
+        if kind[i] == FLUID and _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb, height) > margin:
             flags[i] = 1
     total = 0
     for i in range(n):
         total += flags[i]
     return total
+
+
+@nb.njit(parallel=True, cache=True)
+def wedge_depths(x, y, xk, yk, theta, tanb, height, out):
+    """``out[i]``: the depth of point i inside the wedge of ``inside_wedge`` (negative
+    outside)."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    for i in nb.prange(x.size):
+        out[i] = _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb, height)
 
 
 def first_worst(counts, worst, badness, criterion):

@@ -84,6 +84,145 @@ def tank_walls(width, height, layers):
     ]
 
 
+def wall_behind(surface, dx, layers, closed=False):
+    """Particles of a solid wall ``layers`` layers thick behind a surface: the polyline
+    ``surface`` (vertices, shape (n, 2)) with the wall on its left as it is walked, closed
+    into a polygon with ``closed``. Returns (x, y, share): positions and each particle's share
+    of its layer's length (its volume is dx * share).
+
+    Layer k is the surface moved (k + 1/2) dx into the wall, every corner mitred (the moved
+    edges meet), and every layer has a particle on every corner, so the wall has no gap at a
+    corner whatever its angle (a wedge's keel: the two sides' layers meet on the centreline).
+    Along an edge the spacing is its length over a whole number near its length / dx; an open
+    end gets its last particle half a spacing in, so that the particles' shares tile the
+    layer. Particles closer than half a spacing (on the two arms of a corner sharper than about
+    30 degrees, near its tip) are merged into one at their centroid carrying their shares, so
+    that a symmetric surface keeps a symmetric wall and no volume is lost. Raises ValueError
+    when an inner layer turns inside out (the body is thinner than the wall)."""
+    xs, ys, shares = [], [], []
+    for corner, moved, a0, n, step in _wall_edges(surface, dx, layers, closed):
+        t = (a0 + np.arange(n)) * step / np.hypot(*moved)
+        xs.append(corner[0] + t * moved[0])
+        ys.append(corner[1] + t * moved[1])
+        shares.append(np.full(n, step))
+    return _merge_close(np.concatenate(xs), np.concatenate(ys), np.concatenate(shares),
+                        0.5 * dx)
+
+
+def wall_count(surface, dx, layers, closed=False):
+    """The number of particles ``wall_behind`` places, counted without placing them where no
+    corner is sharper than 60 degrees on the wall's side (two arms at 60 degrees or more keep
+    their particles a spacing apart, so none are merged)."""
+    pts, edges = _outline(surface, closed)
+    nxt = np.roll(edges, -1, axis=0) if closed else edges[1:]
+    cur = edges if closed else edges[:-1]
+    cos_turn = np.sum(cur * nxt, axis=1) / (np.hypot(*cur.T) * np.hypot(*nxt.T))
+    towards_wall = cur[:, 0] * nxt[:, 1] - cur[:, 1] * nxt[:, 0] > 0.0
+    if np.any(towards_wall & (cos_turn < -0.5)):  # an inner angle under 60 degrees
+        return wall_behind(surface, dx, layers, closed)[0].size
+    (_, _, spans), a0, tail = _layer_spans(pts, edges, dx, layers, closed)
+    return int(np.maximum(1, np.round(spans / dx - a0 - tail)).sum())
+
+
+def _outline(surface, closed):
+    pts = np.asarray(surface, dtype=float)
+    return pts, (np.roll(pts, -1, axis=0) - pts) if closed else np.diff(pts, axis=0)
+
+
+def _layer_spans(pts, edges, dx, layers, closed):
+    """The corners and edge vectors of every layer, the edges' lengths (layers x edges) and
+    the offsets of their first particles and of their ends, in spacings."""
+    tangent = edges / np.hypot(edges[:, 0], edges[:, 1])[:, None]
+    normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])  # the wall side
+    if closed:
+        before, after = np.roll(normal, 1, axis=0), normal
+    else:
+        before = np.vstack([normal[:1], normal])  # an open end: its edge's normal alone
+        after = np.vstack([normal, normal[-1:]])
+    mitre = (before + after) / (1.0 + np.sum(before * after, axis=1))[:, None]
+    depth = (np.arange(layers) + 0.5) * dx
+    corners = pts[None] + depth[:, None, None] * mitre[None]
+    ends = np.roll(corners, -1, axis=1) if closed else corners[:, 1:]
+    moved = ends - corners[:, :edges.shape[0]]
+    if np.any(np.sum(moved * edges[None], axis=2) <= 0.0):
+        raise ValueError(f"a wall layer turns inside out: the body is thinner than {layers} "
+                         f"layers of {dx:.3g} m")
+    a0 = np.zeros(edges.shape[0])
+    tail = np.zeros(edges.shape[0])
+    if not closed:
+        a0[0] = 0.5  # an open start: the first particle half a spacing in
+        tail[-1] = -0.5  # an open end: the same
+    return (corners, moved, np.hypot(moved[..., 0], moved[..., 1])), a0, tail
+
+
+def _wall_edges(surface, dx, layers, closed):
+    """(start corner, edge vector, offset of the first particle in spacings, particle count,
+    spacing) of every edge of every layer of ``wall_behind``."""
+    pts, edges = _outline(surface, closed)
+    (corners, moved, spans), a0, tail = _layer_spans(pts, edges, dx, layers, closed)
+    counts = np.maximum(1, np.round(spans / dx - a0 - tail)).astype(int)
+    steps = spans / (a0 + counts + tail)
+    return [(corners[k, e], moved[k, e], a0[e], counts[k, e], steps[k, e])
+            for k in range(layers) for e in range(edges.shape[0])]
+
+
+def _merge_close(x, y, share, gap):
+    """Replace every group of points linked by distances under ``gap`` by one point at its
+    share-weighted centroid carrying the group's share, until no two points are that close."""
+    while True:
+        i, j = _close_pairs(x, y, gap)
+        if i.size == 0:
+            return x, y, share
+        group = np.arange(x.size)  # union-find over the close pairs
+
+        def root(a):
+            while group[a] != a:
+                group[a] = group[group[a]]
+                a = group[a]
+            return a
+
+        for a, b in zip(i, j):
+            ra, rb = root(a), root(b)
+            if ra != rb:
+                group[max(ra, rb)] = min(ra, rb)
+        labels = np.array([root(a) for a in range(x.size)])
+        kept, inverse = np.unique(labels, return_inverse=True)
+        total = np.bincount(inverse, weights=share)
+        x = np.bincount(inverse, weights=share * x) / total
+        y = np.bincount(inverse, weights=share * y) / total
+        share = total
+
+
+def _close_pairs(x, y, gap):
+    """Index pairs (i < j) of points closer than ``gap`` (cells of size ``gap`` sorted by key
+    find the candidates, a few vectorised passes)."""
+    n = x.size
+    if n < 2:
+        return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+    cx = np.floor(x / gap).astype(np.int64)
+    cy = np.floor(y / gap).astype(np.int64)
+    cx -= cx.min() - 1
+    cy -= cy.min() - 1
+    width = int(cy.max()) + 2
+    key = cx * width + cy
+    order = np.argsort(key, kind="stable")
+    sorted_keys = key[order]
+    index = np.arange(n)
+    found_i, found_j = [], []
+    for ox in (-1, 0, 1):
+        for oy in (-1, 0, 1):
+            cell = key + ox * width + oy
+            lo = np.searchsorted(sorted_keys, cell, "left")
+            hi = np.searchsorted(sorted_keys, cell, "right")
+            for r in range(int((hi - lo).max())):
+                j = order[np.minimum(lo + r, n - 1)]
+                near = (lo + r < hi) & (j > index) & ((x - x[j]) ** 2 + (y - y[j]) ** 2
+                                                      < gap * gap)
+                found_i.append(index[near])
+                found_j.append(j[near])
+    return np.concatenate(found_i), np.concatenate(found_j)
+
+
 def hydrostatic_density(y, surface, rho0, b, g):
     """Density that puts water of free-surface height ``surface`` in hydrostatic equilibrium
     under the Tait law (inverse EOS of p = rho0 g (surface - y))."""

@@ -16,11 +16,11 @@ import numpy as np
 from .. import theory
 from ..core.body import RigidBody
 from ..core.fields import BODY
-from ..core.guard import inside_wedge
+from ..core.guard import inside_wedge, wedge_depths
 from ..reference import load_reference
 from ..state import Breach, Observe
 from ..theory import GRAVITY
-from .base import Particles
+from .base import Particles, wall_behind, wall_count
 from .tank import TankScene, free_fall_speed, water
 
 YETTOU = "wedge_yettou2006_25deg_velocity"
@@ -81,22 +81,21 @@ class Wedge(TankScene):
         return 0.5 * self.spacings(self.width, dx) * dx, self.surface(dx) + self.drop_height
 
     def body_offsets(self, dx, layers):
-        """Wedge particles relative to the keel at zero heel: ``layers`` rows parallel to each
-        side, spaced about dx along and across, each side keeping its own half."""
-        n_along = max(1, int(round(0.5 * self.breadth / math.cos(self.beta) / dx)))
-        ds = 0.5 * self.breadth / math.cos(self.beta) / n_along
-        j = (np.arange(n_along) + 0.5) * ds
-        k = (np.arange(layers) + 0.5) * dx
-        jj, kk = np.meshgrid(j, k)
-        sb, cb = math.sin(self.beta), math.cos(self.beta)
-        x = (-jj * cb + kk * sb).ravel()  # left side: along (-cos b, sin b), inward (sin b, cos b)
-        y = (jj * sb + kk * cb).ravel()
-        keep = x < -0.25 * dx
-        x, y = x[keep], y[keep]
-        return np.concatenate([x, -x[::-1]]), np.concatenate([y, y[::-1]]), ds
+        """Wedge particles relative to the keel at zero heel, and each one's share of its
+        layer's length: ``layers`` layers behind the two sides (``base.wall_behind`` of the
+        wetted surface chine - keel - chine), so that every layer has a particle on the
+        centreline under the keel. The layers run the wall's full thickness behind each side,
+        past the deck where the wedge is thinner than the wall: the fluid at a side always
+        sees a wall as deep as the kernel's support."""
+        return wall_behind(self.surface_outline(), dx, layers)
+
+    def surface_outline(self):
+        """The wetted surface at zero heel, relative to the keel: chine, keel, chine."""
+        half = 0.5 * self.breadth
+        return [(-half, self.height), (0.0, 0.0), (half, self.height)]
 
     def count(self, dx, layers):
-        return super().count(dx, layers) + self.body_offsets(dx, layers)[0].size
+        return super().count(dx, layers) + wall_count(self.surface_outline(), dx, layers)
 
     def box(self, dx, layers):
         x0, y0, x1, y1 = super().box(dx, layers)
@@ -116,7 +115,7 @@ class Wedge(TankScene):
     def build(self, dx, layers, rho0, b):
         """The tank, its water and the wedge's particles, and the wedge as a rigid body."""
         tank = self.tank(dx, layers, rho0, b)  # spacing() counts the body too
-        lx, ly, ds = self.body_offsets(dx, layers)
+        lx, ly, share = self.body_offsets(dx, layers)
         xk, yk = self.keel(dx)
         yc = self.centroid_offset()
         c, s = math.cos(self.heel), math.sin(self.heel)
@@ -128,7 +127,7 @@ class Wedge(TankScene):
         parts = Particles(
             np.concatenate([tank.x, bx]), np.concatenate([tank.y, by]),
             np.concatenate([tank.u, zeros]), np.concatenate([tank.v, zeros - self.v_release]),
-            np.concatenate([tank.rho, rho]), np.concatenate([tank.m, rho * dx * ds]),
+            np.concatenate([tank.rho, rho]), np.concatenate([tank.m, rho * dx * share]),
             np.concatenate([tank.kind, np.full(n_body, BODY, dtype=np.int8)]),
             self.box(dx, layers), dx, tank.container,
             {**tank.info, "water_depth": self.surface(dx), "wedge_particles": n_body,
@@ -145,6 +144,15 @@ class Wedge(TankScene):
         c0 = 20 v0; c0 = 10 v0 gave 4.2% RMS against Yettou et al. at 51,800 particles and
         c0 = 20 v0 3.3%), or the free-fall speed over the water depth if larger."""
         return max(2.0 * self.v0, free_fall_speed(self.depth, GRAVITY))
+
+    def depth_inside(self, x, y, keel_x, keel_y, theta=0.0):
+        """Depth of points (x, y) inside the wedge's triangle with its keel at (keel_x, keel_y)
+        and heel theta (negative outside): the measure of the guard's fluid-inside check."""
+        x = np.ascontiguousarray(x, dtype=float)
+        out = np.empty(x.size)
+        wedge_depths(x, np.ascontiguousarray(y, dtype=float), keel_x, keel_y, theta,
+                     math.tan(self.beta), self.height, out)
+        return out
 
     def wedge_frame(self, body):
         """Keel position and heel of the wedge for a ``state.BodyState``."""

@@ -68,3 +68,16 @@ def test_inside_wedge_counts_fluid_below_the_surface_of_the_triangle():
     assert n == 2 and list(flags) == [1, 0, 1, 0]
     # heeled by 90 degrees the same points are no longer inside
     assert g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01, flags) < 2
+
+
+def test_wedge_depths_measure_what_the_inside_check_flags():
+    # keel at (0, 0), 45 degrees, chine height 1: depths of points on and around the triangle
+    x = np.array([0.0, 0.0, 0.5, 0.0, 0.3])
+    y = np.array([0.5, -0.1, 0.55, 1.5, 0.9])
+    out = np.empty(5)
+    g.wedge_depths(x, y, 0.0, 0.0, 0.0, 1.0, 1.0, out)
+    s2 = math.sqrt(2.0)
+    np.testing.assert_allclose(out, [0.5 / s2, -0.1 / s2, 0.05 / s2, -0.5, 0.1], atol=1e-12)
+    flags = np.zeros(5, dtype=np.int8)
+    n = g.inside_wedge(x, y, np.zeros(5, dtype=np.int64), 0.0, 0.0, 0.0, 1.0, 1.0, 0.05, flags)
+    assert n == 2 and list(flags) == [1, 0, 0, 0, 1]  # deeper than the margin, as measured

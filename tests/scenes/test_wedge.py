@@ -5,6 +5,7 @@ import pytest
 import xarray as xr
 
 from sphflow.core.eos import tait_b
+from sphflow.config import run_spec
 from sphflow.core.fields import BODY, FLUID
 from sphflow.run import run
 from tests.helpers import scene as make_scene
@@ -102,3 +103,40 @@ def test_wedge_results_are_bitwise_identical_for_one_and_two_threads(tmp_path):
                          s.body_theta.values.copy()))
     for a, b in zip(*data):
         np.testing.assert_array_equal(a, b)
+
+
+def _deepest_fluid(run_dir, scene):
+    """The deepest fluid particle inside the wedge's geometric triangle over every snapshot of
+    a heave-only run, in spacings (negative: all the fluid stayed outside)."""
+    with xr.open_dataset(run_dir / "particles.nc") as p, \
+            xr.open_dataset(run_dir / "series.nc") as s:
+        a = p.attrs
+        fluid = p.kind.values == FLUID
+        deepest = -np.inf
+        for k, t in enumerate(p.time.values):
+            keel = np.interp(t, s.t.values, s.body_z.values) + a["water_depth"]
+            depth = scene.depth_inside(p.x.values[k][fluid], p.y.values[k][fluid],
+                                       0.5 * a["tank_width"], keel)
+            deepest = max(deepest, depth.max() / a["dx"])
+        return deepest
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("motion", ["wedge", "wedge_forced"])
+@pytest.mark.parametrize("size", ["tiny", "small", "100000"])
+@pytest.mark.parametrize("deadrise", [5, 10, 20, 30, 45, 60])
+def test_first_contact_keeps_the_fluid_out_of_the_wedge_at_every_deadrise(tmp_path, motion,
+                                                                          size, deadrise):
+    """Through the first contact (2 ms) no guard trips, and no fluid particle gets deeper into
+    the geometric wedge than the wall model reaches: its first layer of particles lies half a
+    spacing inside the surface, so at the keel's tip (on the centreline) fluid half a spacing
+    from the lowest wall particle is 0.5 (1 - cos beta) dx inside the triangle; a tenth of a
+    spacing more is allowed for the compression of the slam. (With the layout before issue 16,
+    the notch at the keel let a fluid particle half a spacing in at 30 and 45 degrees at
+    100,000 particles, and the guard stopped the run.)"""
+    overrides = [f"scene={motion}", f"scene.deadrise={deadrise}", f"size={size}",
+                 "t_end=0.002", "output.dt=0.0005", "output.progress=off"]
+    assert run(run_spec(overrides), tmp_path).status == "completed"
+    deepest = _deepest_fluid(tmp_path, make_scene(motion, f"scene.deadrise={deadrise}"))
+    allowed = 0.5 * (1.0 - math.cos(math.radians(deadrise))) + 0.1
+    assert deepest < allowed, (deepest, allowed)
