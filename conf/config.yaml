@@ -9,10 +9,12 @@ threads: null      # Numba threads; null: all cores (more than the cores is allo
 size: small        # tiny (~2,000) | small (~10,000) | medium (51,800) | large (~200,000) | a particle count
 t_end: null        # physical end time in s; null: the scene's default
 repeat: 0          # repetition index for timing sweeps (sphflow -m repeat=0,1,2 ...); changes nothing else
+resume: null       # a run directory to continue from its checkpoint.nc; true in a sweep (-m): resume every job
 output:
   dt: null         # physical time between particle snapshots in s; null: the scene's default
   series_stride: 1 # steps between samples in series.nc
   progress: auto   # auto (bar on a terminal, else log lines) | bar | log | off
+  checkpoint_minutes: 10  # wall-clock minutes between checkpoints (and one at the end); 0: none
 guard:             # stability guard, checked every step (a breach stops the run: status unstable)
   rho_band: 0.2    # fluid density within rho0 (1 +- rho_band)
   max_move: 0.5    # cells (of 2h) a particle may move in one step
@@ -38,7 +40,8 @@ hydra:
       Examples: sphflow scene=hydrostatic size=tiny
                 sphflow -m threads=1,2 size=small,51800
     footer: |-
-      Top-level keys: threads, size, t_end, repeat, output.dt, output.series_stride, output.progress.
+      Top-level keys: threads, size, t_end, repeat, resume, output.dt, output.series_stride,
+      output.progress, output.checkpoint_minutes.
       Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability|remedies
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
       solver.c0, solver.alpha, solver.delta, solver.tensile, solver.rho0,

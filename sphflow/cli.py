@@ -19,7 +19,8 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from .config import ConfigError, available_cores, conf_dir, register, validate
-from .preflight import UsageError, check_command_line, size_numba_pool
+from .preflight import (UsageError, check_command_line, resume_command_line,
+                        size_numba_pool)
 
 log = logging.getLogger("sphflow")
 
@@ -89,13 +90,46 @@ def _register_resolvers():
         OmegaConf.register_new_resolver("sphflow_dir", claim_dir)
 
 
+def _resume_job(spec, out_dir):
+    """How a job of a sweep run again with ``resume=true`` goes on: None to skip it (it
+    completed to its end time), a ``checkpoint.Saved`` to continue it (it was killed or
+    interrupted and left a checkpoint of the same physics), or False to start it again (it
+    failed, stopped unstable, never ran or left no checkpoint)."""
+    from .checkpoint import FILE, CheckpointError, read
+    from .preflight import plan, resume_conflict
+    from .store import SERIES_FILE, open_series
+
+    status = t_final = None
+    if (out_dir / SERIES_FILE).is_file():
+        try:
+            with open_series(out_dir) as series:
+                status, t_final = series.attrs.get("status"), series.attrs.get("t_final")
+        except (OSError, ValueError):
+            pass
+    t_end = plan(spec).t_end
+    if status == "completed" and t_final is not None and abs(t_final - t_end) <= 1e-9 * t_end:
+        return None
+    if status in ("running", "interrupted", "completed"):
+        try:
+            saved = read(out_dir / FILE)
+        except CheckpointError:
+            return False
+        conflict = resume_conflict(saved, spec)
+        if conflict:
+            raise ConfigError("resume", spec.resume, f"a sweep of the same runs ({conflict})")
+        return saved
+    return False
+
+
 def _task(cfg):
-    """Hydra task: one run into Hydra's output directory."""
+    """Hydra task: one run into Hydra's output directory (continued from its checkpoint with
+    ``resume``)."""
     from hydra.core.hydra_config import HydraConfig
     from hydra.types import RunMode
 
+    from .checkpoint import FILE, read
     from .run import run
-    from .store import write_error
+    from .store import ERROR_FILE, write_error
 
     hc = HydraConfig.get()
     out_dir = Path(hc.runtime.output_dir)
@@ -103,7 +137,19 @@ def _task(cfg):
     try:
         spec = validate(cfg)
         _check_thread_budget(hc, spec.threads)
-        outcome = run(spec, out_dir)  # checks times and sizes before it writes anything
+        saved = None
+        if spec.resume is not None and multirun:
+            saved = _resume_job(spec, out_dir)
+            if saved is None:
+                print(f"sphflow: completed: {out_dir} (already, skipped)", file=sys.stderr)
+                return "completed"
+            if saved is False:
+                saved = None
+                for stale in (FILE, ERROR_FILE):
+                    (out_dir / stale).unlink(missing_ok=True)
+        elif spec.resume is not None:
+            saved = read(out_dir / FILE)  # checked by the command line before Hydra started
+        outcome = run(spec, out_dir, saved)  # checks times and sizes before it writes anything
     except ConfigError as err:
         write_error(out_dir, "failed", err)
         log.error("job %s failed: %s", hc.job.num if multirun else "", err)
@@ -138,7 +184,15 @@ def main(argv=None):
     size_numba_pool(overrides)
     if not info:
         try:
-            check_command_line(overrides, multirun)
+            if not multirun and any(o.split("=", 1)[0] == "resume" for o in overrides):
+                resumed = resume_command_line(overrides)
+                if resumed is None:
+                    print("sphflow: completed: nothing to resume, the run has reached its end "
+                          "time (give a later t_end to go on)", file=sys.stderr)
+                    return 0
+                argv = [*flags, *resumed]
+            else:
+                check_command_line(overrides, multirun)
         except UsageError as err:
             print(f"sphflow: error: {err}", file=sys.stderr)
             return 2

@@ -59,6 +59,7 @@ class OutputConf:
     dt: Optional[float] = MISSING  # s between particle snapshots; None: the scene's default
     series_stride: int = MISSING  # steps between samples of series.nc
     progress: str = MISSING  # auto | bar | log | off
+    checkpoint_minutes: float = MISSING  # wall-clock minutes between checkpoints; 0: none
 
 
 @dataclass
@@ -93,6 +94,7 @@ class Config:
     size: Any = MISSING  # preset name or total particle count
     t_end: Optional[float] = MISSING  # s; None: the scene's default
     repeat: int = MISSING  # repetition index for timing sweeps; changes nothing else
+    resume: Optional[str] = MISSING  # a run directory to continue, or "true" in a sweep
     output: OutputConf = field(default_factory=OutputConf)
     guard: GuardConf = field(default_factory=GuardConf)
 
@@ -241,6 +243,8 @@ class RunSpec:
     tensile: float
     guard: dict
     config_yaml: str
+    checkpoint_minutes: float = 0.0
+    resume: Optional[str] = None
 
 
 def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
@@ -318,6 +322,9 @@ def validate(cfg) -> RunSpec:
     stride = _number("output.series_stride", out.series_stride, "a whole number >= 1", 1,
                      integer=True)
     progress = _choice("output.progress", out.progress, PROGRESS_MODES)
+    checkpoint_minutes = _number("output.checkpoint_minutes", out.checkpoint_minutes,
+                                 "a number of minutes >= 0 (0: no checkpoints)", 0.0)
+    resume = None if cfg.resume is None else str(cfg.resume)
     s = cfg.solver
     kernel = _choice("solver.kernel", s.kernel, KERNEL_NAMES)
     h_dx = _number("solver.h_dx", s.h_dx, "a number from 1.0 to 2.5", 1.0, 2.5)
@@ -355,4 +362,22 @@ def validate(cfg) -> RunSpec:
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
         strip_factor=strip_factor, block_width=block_width, tensile=tensile, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
+        checkpoint_minutes=checkpoint_minutes, resume=resume,
     )
+
+
+# keys a resumed run may change: they change neither the physics nor the files' records
+RESUMABLE_KEYS = ("threads", "t_end", "repeat", "resume", "output.progress",
+                  "output.checkpoint_minutes")
+
+
+def physics_config(cfg):
+    """The config without the keys a resumed run may change (``RESUMABLE_KEYS``): what a
+    checkpoint must match."""
+    out = OmegaConf.create(OmegaConf.to_container(cfg, resolve=True))
+    for key in RESUMABLE_KEYS:
+        parent, _, leaf = key.rpartition(".")
+        node = OmegaConf.select(out, parent) if parent else out
+        if node is not None and leaf in node:
+            del node[leaf]
+    return out

@@ -62,6 +62,12 @@ class Guard(Callback):
         for check in self.checks:
             check(sim.state)
 
+    def carried(self, sim):
+        return {"p_max": self.p_max}
+
+    def carry(self, values):
+        self.p_max = values["p_max"]
+
     def __call__(self, sim):
         breach = self.inspect(sim)
         if breach:
@@ -107,6 +113,12 @@ class EnergyGuard(Callback):
 
     def warm_up(self, sim):
         sim.state.totals  # compiles (or loads) the totals pass
+
+    def carried(self, sim):
+        return {"e0": self.e0, "pe_scale": self.pe_scale, "ke_max": self.ke_max}
+
+    def carry(self, values):
+        self.e0, self.pe_scale, self.ke_max = values["e0"], values["pe_scale"], values["ke_max"]
 
     def __call__(self, sim):
         breach = self.inspect(sim.state)

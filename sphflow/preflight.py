@@ -176,6 +176,82 @@ def size_numba_pool(overrides):
     reserve_numba_threads(min(max_threads(overrides), 1024))
 
 
+# -- resuming a run ------------------------------------------------------------------------
+def resume_command_line(overrides):
+    """For ``resume=RUN_DIR`` on the command line of one run: the command line that continues
+    it (the run's own overrides, the new ones on top, ``hydra.run.dir=RUN_DIR``), after the
+    checks (a readable checkpoint of this sphflow's layout, no key that changes the physics
+    changed, an end time not before the checkpoint). Returns None when the run has already
+    reached its end time. Raises UsageError with one line; nothing is written."""
+    import yaml
+
+    from .checkpoint import FILE, CheckpointError, read
+
+    parsed = _parse(overrides)
+    given = {ov.key_or_group: ov for ov in parsed}
+    value = given["resume"].get_value_element_as_str()
+    if value.lower() in ("true", "false", "null"):
+        raise UsageError(f"resume={value} is not allowed; resume must be a run directory "
+                         "(resume=true is for sweeps, with -m)")
+    run_dir = Path(value)
+    try:
+        saved = read(run_dir / FILE)
+    except CheckpointError as err:
+        raise UsageError(f"resume={value} is not allowed; resume must be a run directory with "
+                         f"a checkpoint that can be resumed ({err})") from None
+    old_overrides = run_dir / ".hydra" / "overrides.yaml"
+    old = yaml.safe_load(old_overrides.read_text()) if old_overrides.is_file() else []
+    kept = [o for o in old if not _override_key(o).startswith("hydra")
+            and _override_key(o) not in given and _override_key(o) != "resume"]
+    merged = [*kept, *[ov.input_line for ov in parsed if ov.key_or_group != "hydra.run.dir"],
+              f"hydra.run.dir={run_dir}"]
+    run = check_command_line(merged, multirun=False)
+    conflict = resume_conflict(saved, run.spec)
+    if conflict:
+        raise UsageError(conflict)
+    from .store import open_series
+
+    try:
+        with open_series(run_dir) as series:
+            done = (series.attrs.get("status") == "completed"
+                    and abs(float(series.attrs.get("t_final", -1)) - run.t_end)
+                    <= 1e-9 * run.t_end)
+    except (OSError, ValueError):
+        done = False
+    return None if done else merged
+
+
+def _override_key(text):
+    return str(text).lstrip("+~").partition("=")[0]
+
+
+def resume_conflict(saved, spec):
+    """One line if the run ``spec`` cannot continue the checkpoint ``saved``: a key that
+    changes the physics or the files differs (only ``config.RESUMABLE_KEYS`` may), or the end
+    time is before the checkpoint; None if it can."""
+    from .config import RESUMABLE_KEYS, physics_config
+
+    def flat(cfg, prefix=""):
+        out = {}
+        for key, value in cfg.items():
+            name = f"{prefix}{key}"
+            out.update(flat(value, name + ".") if isinstance(value, dict) else {name: value})
+        return out
+
+    old = flat(OmegaConf.to_container(physics_config(OmegaConf.create(saved.config))))
+    new = flat(OmegaConf.to_container(physics_config(OmegaConf.create(spec.config_yaml))))
+    for key in sorted(set(old) | set(new)):
+        if old.get(key) != new.get(key):
+            return (f"{key}={new.get(key)!r} is not allowed; the run being resumed has "
+                    f"{key}={old.get(key)!r}, and a resumed run may change only "
+                    f"{', '.join(k for k in RESUMABLE_KEYS if k != 'resume')}")
+    t_end = spec.t_end if spec.t_end is not None else plan(spec).t_end
+    if t_end < saved.t:
+        return (f"t_end={t_end!r} is not allowed; t_end must not be before the checkpoint "
+                f"(t = {saved.t:.6g} s)")
+    return None
+
+
 # -- the plan of one run ------------------------------------------------------------------
 @dataclass(frozen=True)
 class Plan:

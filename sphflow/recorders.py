@@ -5,6 +5,7 @@ They only record: the values come from the state, the observers and the guard; t
 their variables are defined in ``store``.
 """
 
+import json
 import logging
 import time
 
@@ -34,19 +35,25 @@ def series_variables(observers):
 
 class SeriesRecorder(Callback):
     """One row of ``series.nc`` every ``stride`` steps: t, step, dt of the step and every
-    observer's values; at the end, the last state if it was not recorded."""
+    observer's values; at the end, the last state if it was not recorded (an extra row, which
+    a run continued from a checkpoint drops: ``rows`` counts the others)."""
 
     def __init__(self, writer, observers, stride):
         self.writer = writer
         self.observers = list(observers)
         self.schedule = IterationInterval(stride)
         self.last_step = None
+        self.rows = 0  # rows written on the schedule
 
     def warm_up(self, sim):
         for obs in self.observers:
             obs(sim.state)
 
     def __call__(self, sim):
+        self._record(sim)
+        self.rows += 1
+
+    def _record(self, sim):
         state = sim.state
         row = {"t": state.t, "step": state.step, "dt": state.dt}
         for obs in self.observers:
@@ -56,8 +63,14 @@ class SeriesRecorder(Callback):
 
     def finalize(self, sim):
         if self.last_step != sim.clock.step:
-            self(sim)
+            self._record(sim)
         self.writer.flush()
+
+    def carried(self, sim):
+        return {"last_step": self.last_step, "rows": self.rows}
+
+    def carry(self, values):
+        self.last_step, self.rows = values["last_step"], values["rows"]
 
     def columns(self):
         """Every row so far, as numpy arrays by variable."""
@@ -66,7 +79,8 @@ class SeriesRecorder(Callback):
 
 class SnapshotWriter(Callback):
     """A particle snapshot in ``particles.nc`` at t = 0, every ``interval`` seconds of physical
-    time (the steps land on those times) and at the end."""
+    time (the steps land on those times) and at the end (an extra one if the end is not on the
+    schedule, which a run continued from a checkpoint drops: ``records`` counts the others)."""
 
     output = True
 
@@ -74,15 +88,27 @@ class SnapshotWriter(Callback):
         self.writer = writer
         self.schedule = TimeInterval(interval)
         self.seconds = 0.0  # wall time spent writing
+        self.records = 0  # snapshots written on the schedule
 
     def __call__(self, sim):
+        self._write(sim)
+        self.records += 1
+
+    def _write(self, sim):
         t0 = time.perf_counter()
         self.writer.write(sim.clock.t, sim.state.snapshot())
         self.seconds += time.perf_counter() - t0
 
     def finalize(self, sim):
         if self.writer.last_time is None or self.writer.last_time < sim.clock.t:
-            self(sim)
+            self._write(sim)
+
+    def carried(self, sim):
+        return {"next": self.schedule.next, "records": self.records, "seconds": self.seconds}
+
+    def carry(self, values):
+        self.schedule.next = values["next"]
+        self.records, self.seconds = values["records"], values["seconds"]
 
 
 def compressibility_error(series, rho0):
@@ -98,12 +124,16 @@ class RunRecord(Callback):
     ``attrs``, then status, steps, timings, throughput, the guard's settings and p_max and,
     for a completed run, the compressibility error and the scene's scores), then closes the
     files. ``compile_time`` is the compilation before the run (s); the simulation's warm-up
-    is added to it."""
+    is added to it.
+
+    A run resumed from checkpoints is made of segments: ``segments`` (JSON) lists each one's
+    steps, times, status (``killed`` for one that died after its last checkpoint), threads,
+    loop time, host and version; ``wall_time_s`` is the sum of the segments' loop times."""
 
     schedule = None  # finalize only
 
     def __init__(self, attrs, files, series, snapshots, guard, scene, guard_settings,
-                 compile_time):
+                 compile_time, checkpoint=None):
         self.attrs = attrs
         self.files = files
         self.series = series
@@ -112,7 +142,33 @@ class RunRecord(Callback):
         self.scene = scene
         self.guard_settings = guard_settings
         self.compile_time = compile_time
+        self.checkpoint = checkpoint
         self.final = dict(attrs)
+        self.previous = []  # the segments before this one
+        self.previous_loop = 0.0
+        self.start = (0, 0.0)  # step and time where this segment starts
+        self.started_at = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+
+    def _segment(self, sim, status):
+        return {"start_step": self.start[0], "end_step": sim.clock.step,
+                "t_start": self.start[1], "t_end": sim.clock.t, "status": status,
+                "threads": self.attrs.get("threads"), "loop_time_s": sim.loop_time_so_far(),
+                "started": self.started_at, "host": self.attrs.get("hostname"),
+                "sphflow_version": self.attrs.get("sphflow_version"),
+                "git_commit": self.attrs.get("git_commit")}
+
+    def carried(self, sim):
+        status = sim.status if sim.stopping or sim.status == "completed" else "running"
+        return {"segments": [*self.previous, self._segment(sim, status)],
+                "loop_time": self.previous_loop + sim.loop_time_so_far(),
+                "from": [sim.clock.step, sim.clock.t]}
+
+    def carry(self, values):
+        self.previous = [dict(seg) for seg in values["segments"]]
+        if self.previous and self.previous[-1]["status"] == "running":
+            self.previous[-1]["status"] = "killed"  # it died after that checkpoint
+        self.previous_loop = values["loop_time"]
+        self.start = tuple(values["from"])  # the checkpoint's step and time
 
     def finalize(self, sim):
         import numba
@@ -128,7 +184,9 @@ class RunRecord(Callback):
                 sim.fail(err, f"cannot write the output: {err.strerror or err}")
             except Exception as err:  # noqa: BLE001 - a failed score must not lose the files
                 log.error("could not score the run: %s", err)
-        loop = sim.loop_time
+        loop = self.previous_loop + sim.loop_time
+        segments = [*self.previous, {**self._segment(sim, sim.status),
+                                     "loop_time_s": sim.loop_time}]
         final.update({
             "status": sim.status,
             "status_message": sim.message,
@@ -142,6 +200,9 @@ class RunRecord(Callback):
             "numba_threading_layer": numba.threading_layer(),
             **{f"time_{k}_s": v for k, v in st.timers.items()},
             "time_output_s": self.snapshots.seconds,
+            "segments": json.dumps(segments),
+            **({"time_checkpoint_s": self.checkpoint.seconds,
+                "checkpoints_written": self.checkpoint.written} if self.checkpoint else {}),
             "p_max": self.guard.p_max,
             **{f"guard_{k}": v for k, v in self.guard_settings.items()},
         })

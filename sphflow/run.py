@@ -138,10 +138,11 @@ def provenance(spec, plan, parts):
     }
 
 
-def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s):
+def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None):
     """The time loop of a run, (simulation, its final record): the callbacks in their order
-    (guard, energy guard, series, snapshots, progress, the final record) over the files in
-    ``out_dir``."""
+    (guard, energy guard, series, snapshots, checkpoints, progress, the final record) over the
+    files in ``out_dir``; continuing those files from the checkpoint ``saved`` if given."""
+    from .checkpoint import FILE, Checkpoint
     from .guard import EnergyGuard, Guard
     from .progress import Progress
     from .recorders import (FLUID_TOTALS, RunRecord, SeriesRecorder, SnapshotWriter,
@@ -152,23 +153,33 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s):
     scene = plan.scene
     guard = Guard(spec.guard, parts.container, plan.layers, plan.dx, scene.checks())
     observers = [FLUID_TOTALS, guard.pressure_observer(), *scene.observers()]
-    particles_file = ParticleWriter(out_dir / PARTICLES_FILE, stepper.kind(), attrs)
-    series_file = SeriesWriter(out_dir / SERIES_FILE, series_variables(observers), attrs)
+    carried = saved.values["callbacks"] if saved is not None else None
+    particles_file = ParticleWriter(out_dir / PARTICLES_FILE, stepper.kind(), attrs,
+                                    append=carried and carried["SnapshotWriter"]["records"])
+    series_file = SeriesWriter(out_dir / SERIES_FILE, series_variables(observers), attrs,
+                               append=carried and carried["SeriesRecorder"]["rows"])
     series = SeriesRecorder(series_file, observers, spec.series_stride)
     snapshots = SnapshotWriter(particles_file, plan.output_dt)
     callbacks = [guard]
     if not scene.driven:
         callbacks.append(EnergyGuard(spec.guard["energy_growth"], spec.series_stride))
     callbacks += [series, snapshots]
+    checkpoint = None
+    if spec.checkpoint_minutes > 0:
+        checkpoint = Checkpoint(out_dir / FILE, spec.checkpoint_minutes, spec.config_yaml,
+                                flush=[series_file])
+        callbacks.append(checkpoint)
     if spec.progress != "off":
         callbacks.append(Progress(spec.progress, plan.t_end))
     record = RunRecord(attrs, (particles_file, series_file), series, snapshots, guard, scene,
-                       spec.guard, compile_s)
+                       spec.guard, compile_s, checkpoint)
     return Simulation(stepper, plan.t_end, plan.dx, [*callbacks, record]), record
 
 
-def run(spec: RunSpec, out_dir) -> Outcome:
-    """Run one simulation into ``out_dir`` (particles.nc, series.nc) and return its outcome."""
+def run(spec: RunSpec, out_dir, saved=None) -> Outcome:
+    """Run one simulation into ``out_dir`` (particles.nc, series.nc, checkpoint.nc) and return
+    its outcome; with ``saved`` (a ``checkpoint.Saved`` of this run), continue from it."""
+    from .checkpoint import restore
     from .preflight import plan as plan_of
 
     out_dir = Path(out_dir)
@@ -181,7 +192,10 @@ def run(spec: RunSpec, out_dir) -> Outcome:
     stepper, compile_s = make_stepper(plan, parts, body)
     log.info("compiled (or loaded from cache) in %.2f s", compile_s)
     sim, record = simulation(spec, plan, stepper, parts, out_dir,
-                             provenance(spec, plan, parts), compile_s)
+                             provenance(spec, plan, parts), compile_s, saved)
+    if saved is not None:
+        restore(sim, saved)
+        log.info("resumed from the checkpoint at step %d, t = %.6g s", saved.step, saved.t)
     sim.run()
     steps, t = sim.clock.step, sim.clock.t
     if sim.status == "completed":

@@ -26,7 +26,8 @@ log = logging.getLogger("sphflow")
 
 
 class Interrupted(Exception):
-    """Raised by the SIGINT/SIGTERM handler to stop the loop cleanly."""
+    """Raised by a second SIGINT/SIGTERM (the first one stops the loop at the end of the
+    step, so that the state is a whole step)."""
 
 
 class Clock:
@@ -120,6 +121,17 @@ class Callback:
     def finalize(self, sim):
         pass
 
+    def carried(self, sim):
+        """The values this callback carries from step to step (JSON-able), for a checkpoint."""
+        return {}
+
+    def carry(self, values):
+        """Take back the values of ``carried`` when a run is resumed."""
+
+    def before_last_step(self, sim):
+        """Called just before the step that lands on the end time (the checkpoint keeps the
+        state from which a longer run would go on)."""
+
 
 class Simulation:
     """Advance ``stepper`` (particles of spacing ``dx``) from t = 0 to ``t_end``, running
@@ -129,7 +141,10 @@ class Simulation:
     After ``run``: ``status`` (completed, unstable, interrupted or failed), ``message``,
     ``loop_time`` (s of wall time in the loop, output callbacks excluded), ``output_time``,
     ``warm_up_time`` and ``started`` (``time.perf_counter()`` when the loop began).
-    ``stop(status, message)`` ends the run after the current callback."""
+    ``stop(status, message)`` ends the run after the current callback. A run resumed from a
+    checkpoint (``checkpoint.restore`` sets ``resumed``) skips the first evaluation and the
+    callbacks at its start, which the stopped run made, and gives each callback its carried
+    values back."""
 
     def __init__(self, stepper, t_end, dx, callbacks=()):
         self.stepper = stepper
@@ -145,6 +160,9 @@ class Simulation:
         self.warm_up_time = 0.0
         self.started = None
         self.errors = []  # exceptions to re-raise once the files are closed
+        self.signal = None  # the name of a signal received, until the loop stops for it
+        self.in_step = False  # the stepper is inside a step (its state is not a whole step)
+        self.resumed = None  # the checkpoint.Saved state this run continues from
 
     def stop(self, status, message):
         """End the run after the current callback with ``status`` and ``message``."""
@@ -163,9 +181,10 @@ class Simulation:
         """Run to t_end (or to a stop); returns the status. Errors are recorded in the
         status, every callback is finalized, then the first error is re-raised."""
         clock = self.clock
-        previous = _install_signal_handlers()
+        previous = _install_signal_handlers(self)
         try:
-            self.stepper.prepare()
+            if self.resumed is None:
+                self.stepper.prepare()
             t0 = time.perf_counter()
             for cb in self.callbacks:
                 cb.warm_up(self)
@@ -174,8 +193,15 @@ class Simulation:
             for cb in self.callbacks:
                 if cb.schedule is not None:
                     cb.schedule.start(clock)
-            self._callbacks()
+            if self.resumed is None:
+                self._callbacks()
+            else:
+                carried = self.resumed.values["callbacks"]
+                for cb in self.callbacks:
+                    cb.carry(carried.get(type(cb).__name__, {}))
             while not self.stopping and clock.t < self.t_end - clock.eps:
+                if self.signal:
+                    raise Interrupted(self.signal)
                 self._time_step()
                 self._callbacks()
             if not self.stopping:
@@ -192,12 +218,17 @@ class Simulation:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
             if self.started is not None:
-                self.loop_time = max(time.perf_counter() - self.started - self.output_time,
-                                     1e-12)
+                self.loop_time = max(self.loop_time_so_far(), 1e-12)
             self._finalize()
         if self.errors:
             raise self.errors[0]
         return self.status
+
+    def loop_time_so_far(self):
+        """Wall time of the loop until now, output callbacks excluded (s)."""
+        if self.started is None:
+            return 0.0
+        return max(time.perf_counter() - self.started - self.output_time, 0.0)
 
     def _time_step(self):
         clock = self.clock
@@ -209,11 +240,16 @@ class Simulation:
                 target = min(target, next_time())
         if clock.t + dt > target - clock.eps:
             dt = target - clock.t
+        if clock.t + dt >= self.t_end - clock.eps:
+            for cb in self.callbacks:
+                cb.before_last_step(self)
+        self.in_step = True
         self.stepper.step(dt)
         t = clock.t + dt
         clock.t = target if abs(t - target) <= clock.eps else t
         clock.step += 1
         clock.dt = dt
+        self.in_step = False
 
     def _callbacks(self):
         for cb in self.callbacks:
@@ -240,9 +276,14 @@ class Simulation:
                 log.error("could not finish the output: %s", err)
 
 
-def _install_signal_handlers():
+def _install_signal_handlers(sim):
+    """SIGINT and SIGTERM stop the loop at the end of the current step; a second one stops it
+    at once."""
     def handler(signum, frame):
-        raise Interrupted(signal.Signals(signum).name)
+        name = signal.Signals(signum).name
+        if sim.signal is not None:
+            raise Interrupted(name)
+        sim.signal = name
 
     previous = {}
     for sig in (signal.SIGINT, signal.SIGTERM):

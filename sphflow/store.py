@@ -14,6 +14,7 @@ readable up to the last snapshot that fitted.
 """
 
 import errno
+import os
 import resource
 import shutil
 import time
@@ -100,11 +101,45 @@ def _clean_attrs(attrs):
     return out
 
 
-class ParticleWriter:
-    """Appends particle snapshots to ``particles.nc``, one record of the unlimited ``time``."""
+def keep_records(path, dim, count):
+    """Keep only the first ``count`` records of the unlimited dimension ``dim`` of a NetCDF
+    file (a resumed run drops what came after its checkpoint): the file is copied through a
+    temporary file and renamed when it holds more. Raises OSError if it holds fewer."""
+    path = Path(path)
+    with netCDF4.Dataset(path) as src:
+        held = len(src.dimensions[dim])
+        if held < count:
+            raise OSError(errno.EIO, f"{path.name} holds {held} records of {dim}, the checkpoint "
+                                     f"counted {count}")
+        if held == count:
+            return
+        tmp = path.with_name(path.name + ".tmp")
+        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as dst:
+            for name, d in src.dimensions.items():
+                dst.createDimension(name, None if d.isunlimited() else len(d))
+            for name, var in src.variables.items():
+                chunks = var.chunking()
+                new = dst.createVariable(name, var.dtype, var.dimensions,
+                                         chunksizes=None if chunks == "contiguous" else chunks)
+                new.setncatts({k: var.getncattr(k) for k in var.ncattrs()})
+                new[:] = var[:count] if var.dimensions and var.dimensions[0] == dim else var[:]
+            dst.setncatts({k: src.getncattr(k) for k in src.ncattrs()})
+    os.replace(tmp, path)
 
-    def __init__(self, path, kind, attrs):
+
+class ParticleWriter:
+    """Appends particle snapshots to ``particles.nc``, one record of the unlimited ``time``;
+    with ``append``, continues an existing file (cut to its first ``append`` records)."""
+
+    def __init__(self, path, kind, attrs, append=None):
         self.path = Path(path)
+        if append is not None:
+            keep_records(self.path, "time", append)
+            self.ds = netCDF4.Dataset(self.path, "a")
+            self.set_attrs(attrs)
+            self.count = append
+            self.last_time = float(self.ds["time"][append - 1]) if append else None
+            return
         self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
         self.ds.createDimension("time", None)
         self.ds.createDimension("particle", kind.size)
@@ -152,11 +187,23 @@ class ParticleWriter:
 class SeriesWriter:
     """Buffers per-step samples and appends them to ``series.nc`` every ``flush_every`` samples
     or ``flush_seconds`` of wall time. ``variables``: name -> (units, long_name), the contract's
-    ``SERIES_VARS`` always among them."""
+    ``SERIES_VARS`` always among them; with ``append``, continues an existing file (cut to its
+    first ``append`` rows)."""
 
-    def __init__(self, path, variables, attrs, flush_every=1000, flush_seconds=5.0):
+    def __init__(self, path, variables, attrs, flush_every=1000, flush_seconds=5.0,
+                 append=None):
         self.path = Path(path)
         self.vars = {**SERIES_VARS, **variables}
+        self.buffer = {name: [] for name in ("t", "step", *self.vars)}
+        self.flush_every = flush_every
+        self.flush_seconds = flush_seconds
+        self.last_flush = time.perf_counter()
+        if append is not None:
+            keep_records(self.path, "t", append)
+            self.ds = netCDF4.Dataset(self.path, "a")
+            self.set_attrs(attrs)
+            self.written = append
+            return
         self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
         self.ds.createDimension("t", None)
         tv = self.ds.createVariable("t", "f8", ("t",))
@@ -172,11 +219,7 @@ class SeriesWriter:
             var.long_name = long_name
         self.set_attrs(attrs)
         self.ds.sync()
-        self.buffer = {name: [] for name in ("t", "step", *self.vars)}
         self.written = 0
-        self.flush_every = flush_every
-        self.flush_seconds = flush_seconds
-        self.last_flush = time.perf_counter()
 
     def append(self, sample):
         for name, values in self.buffer.items():

@@ -163,3 +163,20 @@ def test_output_callbacks_are_kept_out_of_the_loop_time():
     total = time.perf_counter() - t0
     assert sim.output_time >= 0.01 * (sim.clock.step + 1)
     assert sim.loop_time < total - sim.output_time + 1e-3
+
+
+def test_a_signal_stops_the_loop_at_the_end_of_the_step():
+    import os
+    import signal
+
+    events = []
+
+    def term(sim):
+        if sim.clock.step == 3:
+            os.kill(os.getpid(), signal.SIGTERM)  # the handler only notes it
+
+    sim = _sim(1.0, Log("a", events, on_call=term), Log("b", events))
+    assert sim.run() == "interrupted"
+    assert sim.clock.step == 3 and not sim.in_step  # a whole step: it can be checkpointed
+    assert ("b", 3, sim.clock.t) in events  # the step's callbacks all ran
+    assert sim.message.startswith("stopped by SIGTERM at step 3")

@@ -1,5 +1,6 @@
 """Open one run directory or a whole sweep (Hydra multirun folder) as tables."""
 
+import json
 from pathlib import Path
 
 import pandas as pd
@@ -43,8 +44,9 @@ def _job_dirs(sweep_dir):
 
 def open_sweep(sweep_dir):
     """One row per job of a sweep (or the one run of a run directory): the swept keys as they
-    were typed, the run's status and attributes (errors, timings, sizes). Jobs that failed
-    before writing files keep their status and message from ``error.txt``."""
+    were typed, the run's status and attributes (errors, timings, sizes) and its ``segments``
+    (the status of each segment of a run resumed from checkpoints, e.g. "killed, completed").
+    Jobs that failed before writing files keep their status and message from ``error.txt``."""
     rows = []
     for job in _job_dirs(sweep_dir):
         row = {"job": job.name, "path": str(job), **_overrides(job)}
@@ -53,6 +55,9 @@ def open_sweep(sweep_dir):
                 attrs = dict(s.attrs)
             row.update({k: attrs.get(k) for k in SUMMARY_ATTRS})
             row.update({k: v for k, v in attrs.items() if k.startswith("error_")})
+            if "segments" in attrs:  # a run resumed from checkpoints: each segment's status
+                row["segments"] = ", ".join(seg["status"]
+                                            for seg in json.loads(attrs["segments"]))
         else:
             row["status"] = "failed"
         error = read_error(job)
