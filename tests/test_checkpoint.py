@@ -215,3 +215,12 @@ def test_resume_refuses_bad_input_in_one_line_and_writes_nothing(tmp_path):
         lines = res.stderr.strip().splitlines()
         assert len(lines) == 1 and words in lines[0] and lines[0].startswith("sphflow: error:")
     assert {p.name: p.stat().st_mtime_ns for p in (tmp_path / "r").iterdir()} == before
+    good = (tmp_path / "r" / checkpoint.FILE).read_bytes()
+    with netCDF4.Dataset(tmp_path / "r" / checkpoint.FILE, "a") as ds:
+        ds.setncattr("state_layout", checkpoint.LAYOUT + 1)
+    for damage, words in ((None, "state layout"), (good[:len(good) // 2], "cannot be read")):
+        if damage is not None:
+            (tmp_path / "r" / checkpoint.FILE).write_bytes(damage)
+        res = _sphflow("resume=r", "t_end=0.01", cwd=tmp_path)
+        lines = res.stderr.strip().splitlines()
+        assert res.returncode == 2 and len(lines) == 1 and words in lines[0], res.stderr
