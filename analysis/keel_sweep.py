@@ -20,28 +20,11 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
 import xarray as xr
 
+from sphflow.analysis.keel import deepest_fluid
 from sphflow.config import run_spec
-from sphflow.core.fields import FLUID
-from sphflow.preflight import plan
 from sphflow.run import run
-
-
-def deepest_fluid(run_dir, scene):
-    """Deepest fluid particle inside the wedge over the snapshots, in spacings."""
-    with xr.open_dataset(run_dir / "particles.nc") as p, \
-            xr.open_dataset(run_dir / "series.nc") as s:
-        a = p.attrs
-        fluid = p.kind.values == FLUID
-        deepest = -np.inf
-        for k, t in enumerate(p.time.values):
-            keel = np.interp(t, s.t.values, s.body_z.values) + a["water_depth"]
-            depth = scene.depth_inside(p.x.values[k][fluid], p.y.values[k][fluid],
-                                       0.5 * a["tank_width"], keel)
-            deepest = max(deepest, float(depth.max()) / a["dx"])
-        return deepest
 
 
 def main(argv=None):
@@ -62,13 +45,12 @@ def main(argv=None):
                 overrides = [f"scene={scene_name}", f"scene.deadrise={deadrise}", f"size={size}",
                              "t_end=0.002", "output.dt=0.0005", "output.progress=off"]
                 spec = run_spec(overrides)
-                scene = plan(spec).scene
                 with tempfile.TemporaryDirectory() as tmp:
                     t0 = time.perf_counter()
                     outcome = run(spec, tmp)
                     with xr.open_dataset(Path(tmp) / "series.nc") as s:
                         n, wall = s.attrs["n_particles"], s.attrs["wall_time_s"]
-                    deepest = deepest_fluid(Path(tmp), scene)
+                    deepest = deepest_fluid(tmp)
                 row = {"scene": scene_name, "deadrise": float(deadrise), "size": size,
                        "n_particles": n, "status": outcome.status, "deepest_dx": deepest,
                        "allowed_dx": 0.5 * (1 - math.cos(math.radians(float(deadrise)))) + 0.1,

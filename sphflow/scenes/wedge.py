@@ -16,7 +16,7 @@ import numpy as np
 from .. import theory
 from ..core.body import RigidBody
 from ..core.fields import BODY
-from ..core.guard import inside_wedge, wedge_depths
+from ..core.guard import inside_wedge
 from ..reference import load_reference
 from ..state import Breach, Observe
 from ..theory import GRAVITY
@@ -144,15 +144,6 @@ class Wedge(TankScene):
         c0 = 20 v0; c0 = 10 v0 gave 4.2% RMS against Yettou et al. at 51,800 particles and
         c0 = 20 v0 3.3%), or the free-fall speed over the water depth if larger."""
         return max(2.0 * self.v0, free_fall_speed(self.depth, GRAVITY))
-
-    def depth_inside(self, x, y, keel_x, keel_y, theta=0.0):
-        """Depth of points (x, y) inside the wedge's triangle with its keel at (keel_x, keel_y)
-        and heel theta (negative outside): the measure of the guard's fluid-inside check."""
-        x = np.ascontiguousarray(x, dtype=float)
-        out = np.empty(x.size)
-        wedge_depths(x, np.ascontiguousarray(y, dtype=float), keel_x, keel_y, theta,
-                     math.tan(self.beta), self.height, out)
-        return out
 
     def wedge_frame(self, body):
         """Keel position and heel of the wedge for a ``state.BodyState``."""

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from sphflow.core.eos import tait_b
+from sphflow.analysis.keel import deepest_fluid
 from sphflow.config import run_spec
+from sphflow.core.eos import tait_b
 from sphflow.core.fields import BODY, FLUID
 from sphflow.run import run
 from tests.helpers import scene as make_scene
@@ -36,8 +37,6 @@ def test_wedge_particles_line_the_inside_of_the_triangle():
 
 @pytest.fixture(scope="module")
 def free_fall(tmp_path_factory):
-    from sphflow.config import run_spec
-
     out = tmp_path_factory.mktemp("wedge")
     spec = run_spec(["scene=wedge", "size=small", "output.progress=off", "t_end=0.03"])
     assert run(spec, out).status == "completed"
@@ -79,8 +78,6 @@ def test_body_momentum_change_equals_the_impulse_of_force_and_weight(free_fall):
 
 
 def test_forced_entry_force_inside_the_band_early(tmp_path):
-    from sphflow.config import run_spec
-
     spec = run_spec(["scene=wedge_forced", "size=tiny", "output.progress=off", "t_end=0.02"])
     assert run(spec, tmp_path).status == "completed"
     with xr.open_dataset(tmp_path / "series.nc") as s:
@@ -89,8 +86,6 @@ def test_forced_entry_force_inside_the_band_early(tmp_path):
 
 
 def test_wedge_results_are_bitwise_identical_for_one_and_two_threads(tmp_path):
-    from sphflow.config import run_spec
-
     data = []
     for threads in (1, 2):
         out = tmp_path / str(threads)
@@ -103,22 +98,6 @@ def test_wedge_results_are_bitwise_identical_for_one_and_two_threads(tmp_path):
                          s.body_theta.values.copy()))
     for a, b in zip(*data):
         np.testing.assert_array_equal(a, b)
-
-
-def _deepest_fluid(run_dir, scene):
-    """The deepest fluid particle inside the wedge's geometric triangle over every snapshot of
-    a heave-only run, in spacings (negative: all the fluid stayed outside)."""
-    with xr.open_dataset(run_dir / "particles.nc") as p, \
-            xr.open_dataset(run_dir / "series.nc") as s:
-        a = p.attrs
-        fluid = p.kind.values == FLUID
-        deepest = -np.inf
-        for k, t in enumerate(p.time.values):
-            keel = np.interp(t, s.t.values, s.body_z.values) + a["water_depth"]
-            depth = scene.depth_inside(p.x.values[k][fluid], p.y.values[k][fluid],
-                                       0.5 * a["tank_width"], keel)
-            deepest = max(deepest, depth.max() / a["dx"])
-        return deepest
 
 
 @pytest.mark.slow
@@ -137,6 +116,6 @@ def test_first_contact_keeps_the_fluid_out_of_the_wedge_at_every_deadrise(tmp_pa
     overrides = [f"scene={motion}", f"scene.deadrise={deadrise}", f"size={size}",
                  "t_end=0.002", "output.dt=0.0005", "output.progress=off"]
     assert run(run_spec(overrides), tmp_path).status == "completed"
-    deepest = _deepest_fluid(tmp_path, make_scene(motion, f"scene.deadrise={deadrise}"))
+    deepest = deepest_fluid(tmp_path)
     allowed = 0.5 * (1.0 - math.cos(math.radians(deadrise))) + 0.1
     assert deepest < allowed, (deepest, allowed)
