@@ -15,6 +15,7 @@ output:
   series_stride: 1 # steps between samples in series.nc
   progress: auto   # auto (bar on a terminal, else log lines) | bar | log | off
   checkpoint_minutes: 10  # wall-clock minutes between checkpoints (and one at the end); 0: none
+  surface_dt: null # s between records of surface.nc (scenes with a body); null: the scene's default
 guard:             # stability guard, checked every step (a breach stops the run: status unstable)
   rho_band: 0.2    # fluid density within rho0 (1 +- rho_band)
   max_move: 0.5    # cells (of 2h) a particle may move in one step

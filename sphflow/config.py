@@ -13,7 +13,7 @@ registry of scene classes and their schemas. Nothing here imports Numba.
 import os
 from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any, Optional
+from typing import Any, List, Optional
 
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, OmegaConf
@@ -60,6 +60,7 @@ class OutputConf:
     series_stride: int = MISSING  # steps between samples of series.nc
     progress: str = MISSING  # auto | bar | log | off
     checkpoint_minutes: float = MISSING  # wall-clock minutes between checkpoints; 0: none
+    surface_dt: Optional[float] = MISSING  # s between surface.nc records; None: the scene's
 
 
 @dataclass
@@ -104,6 +105,7 @@ class SceneConf:
     _target_: str = MISSING  # the scene class
     name: str = MISSING  # the scene's name in the files (its conf/scene/ file)
     gravity: bool = MISSING
+    gauges: List[Any] = MISSING  # {name, x, y[, size]} on a wall, {name, s, side[, size]} on a body
 
 
 @dataclass
@@ -136,6 +138,7 @@ class WedgeConf(SceneConf):
     reference: Optional[str] = MISSING  # yettou2006: compare with the 25-degree experiment
     t_end: float = MISSING
     output_dt: float = MISSING
+    surface_dt: float = MISSING  # s between records of surface.nc
 
 
 # The one registry: scene class (the ``_target_`` of its YAML files) -> its schema.
@@ -245,6 +248,7 @@ class RunSpec:
     config_yaml: str
     checkpoint_minutes: float = 0.0
     resume: Optional[str] = None
+    surface_dt: Optional[float] = None
 
 
 def _number(key, value, allowed, low=None, high=None, low_open=False, integer=False,
@@ -291,8 +295,11 @@ def validate(cfg) -> RunSpec:
     scene = _typed_scene(cfg.scene)
     params = {k: v for k, v in OmegaConf.to_container(scene, resolve=True).items()
               if k not in ("name", "_target_")}
+    from .gauges import parse_gauges
+
+    parse_gauges(params.get("gauges"))
     for key, value in params.items():
-        if key == "gravity":
+        if key in ("gravity", "gauges"):
             continue
         if key in SCENE_CHOICES:
             choices = SCENE_CHOICES[key]
@@ -324,6 +331,8 @@ def validate(cfg) -> RunSpec:
     progress = _choice("output.progress", out.progress, PROGRESS_MODES)
     checkpoint_minutes = _number("output.checkpoint_minutes", out.checkpoint_minutes,
                                  "a number of minutes >= 0 (0: no checkpoints)", 0.0)
+    surface_dt = _number("output.surface_dt", out.surface_dt, "a positive time in s (or null: "
+                         "the scene's default)", 0.0, low_open=True, optional=True)
     resume = None if cfg.resume is None else str(cfg.resume)
     s = cfg.solver
     kernel = _choice("solver.kernel", s.kernel, KERNEL_NAMES)
@@ -362,7 +371,7 @@ def validate(cfg) -> RunSpec:
         c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
         strip_factor=strip_factor, block_width=block_width, tensile=tensile, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
-        checkpoint_minutes=checkpoint_minutes, resume=resume,
+        checkpoint_minutes=checkpoint_minutes, resume=resume, surface_dt=surface_dt,
     )
 
 

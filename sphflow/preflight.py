@@ -266,6 +266,8 @@ class Plan:
     params: object
     t_end: float
     output_dt: float
+    gauges: object = None  # gauges.Gauges of the scene's gauges, or None
+    surface_dt: object = None  # s between surface.nc records (a scene with a body), or None
 
 
 _PLANS = {}  # config (resolved YAML) -> its Plan: the command-line check's plan serves the job
@@ -307,4 +309,8 @@ def _make_plan(spec):
         raise ConfigError("t_end", t_end, f"at least one time step ({dt0:.3g} s here)")
     if out_dt < dt0:
         raise ConfigError("output.dt", out_dt, f"at least one time step ({dt0:.3g} s here)")
-    return Plan(spec, scene, dx, layers, params, float(t_end), float(out_dt))
+    surface_dt = None
+    if scene.surface_stations(dx) is not None:
+        surface_dt = spec.surface_dt if spec.surface_dt is not None else scene.default_surface_dt
+    return Plan(spec, scene, dx, layers, params, float(t_end), float(out_dt),
+                scene.make_gauges(dx), surface_dt)

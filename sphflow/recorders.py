@@ -26,7 +26,7 @@ FLUID_TOTALS.__doc__ = "The fluid's energies, mass, density extremes and largest
 
 def series_variables(observers):
     """The variables of ``series.nc`` for these observers: ``store.SERIES_VARS`` first, in
-    their order, then the observers' own."""
+    their order, then the observers' own (with a third item, the dimension beside ``t``)."""
     out = dict(SERIES_VARS)
     for obs in observers:
         out.update(obs.variables)
@@ -111,6 +111,41 @@ class SnapshotWriter(Callback):
         self.records, self.seconds = values["records"], values["seconds"]
 
 
+class SurfaceRecorder(Callback):
+    """The pressure along a body's surface in ``surface.nc``, at the first step at or after
+    every ``interval`` of physical time (the steps are not shortened for it): the scene's
+    stations, read like gauges (``core.probe``; a dry station reads 0)."""
+
+    output = True
+
+    def __init__(self, writer, scene, stations, interval, surface_level):
+        self.writer = writer
+        self.scene = scene
+        self.s, self.side = stations
+        self.schedule = TimeInterval(interval, land=False)
+        self.surface_level = surface_level  # y of the calm surface, m
+        self.records = 0
+
+    def read(self, state):
+        x, y, _, _, ax, ay = self.scene.side_points(self.s, self.side, state.body)
+        p = state.probe(x, y, ax, ay)
+        return {"p": np.where(np.isnan(p), 0.0, p), "x": x, "y": y,
+                "z": y - self.surface_level}
+
+    def warm_up(self, sim):
+        self.read(sim.state)
+
+    def __call__(self, sim):
+        self.writer.write(sim.clock.t, self.read(sim.state))
+        self.records += 1
+
+    def carried(self, sim):
+        return {"next": self.schedule.next, "records": self.records}
+
+    def carry(self, values):
+        self.schedule.next, self.records = values["next"], values["records"]
+
+
 def compressibility_error(series, rho0):
     """``error_density_max``: the largest |rho - rho0| / rho0 of the fluid over the run, from
     the series' density extremes (the compressibility error of weakly-compressible SPH; it
@@ -133,7 +168,7 @@ class RunRecord(Callback):
     schedule = None  # finalize only
 
     def __init__(self, attrs, files, series, snapshots, guard, scene, guard_settings,
-                 compile_time, checkpoint=None):
+                 compile_time, checkpoint=None, surface=None):
         self.attrs = attrs
         self.files = files
         self.series = series
@@ -143,6 +178,7 @@ class RunRecord(Callback):
         self.guard_settings = guard_settings
         self.compile_time = compile_time
         self.checkpoint = checkpoint
+        self.surface = surface  # the SurfaceWriter of a scene with a body
         self.final = dict(attrs)
         self.previous = []  # the segments before this one
         self.previous_loop = 0.0
@@ -179,7 +215,8 @@ class RunRecord(Callback):
             try:
                 series = self.series.columns()
                 final.update(compressibility_error(series, st.params.rho0))
-                final.update(self.scene.score(series, state))
+                surface = self.surface.columns() if self.surface is not None else None
+                final.update(self.scene.score(series, state, surface))
             except OSError as err:  # no room to read the series back: not completed
                 sim.fail(err, f"cannot write the output: {err.strerror or err}")
             except Exception as err:  # noqa: BLE001 - a failed score must not lose the files

@@ -146,24 +146,41 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None
     from .guard import EnergyGuard, Guard
     from .progress import Progress
     from .recorders import (FLUID_TOTALS, RunRecord, SeriesRecorder, SnapshotWriter,
-                            series_variables)
+                            SurfaceRecorder, series_variables)
     from .simulation import Simulation
-    from .store import PARTICLES_FILE, SERIES_FILE, ParticleWriter, SeriesWriter
+    from .store import (PARTICLES_FILE, SERIES_FILE, SURFACE_FILE, ParticleWriter,
+                        SeriesWriter, SurfaceWriter)
 
     scene = plan.scene
     guard = Guard(spec.guard, parts.container, plan.layers, plan.dx, scene.checks())
     observers = [FLUID_TOTALS, guard.pressure_observer(), *scene.observers()]
+    coords = {}
+    if plan.gauges is not None:
+        observers.append(plan.gauges.observer())
+        coords["gauge"] = plan.gauges.names
     carried = saved.values["callbacks"] if saved is not None else None
     particles_file = ParticleWriter(out_dir / PARTICLES_FILE, stepper.kind(), attrs,
                                     append=carried and carried["SnapshotWriter"]["records"])
     series_file = SeriesWriter(out_dir / SERIES_FILE, series_variables(observers), attrs,
-                               append=carried and carried["SeriesRecorder"]["rows"])
+                               append=carried and carried["SeriesRecorder"]["rows"],
+                               coords=coords)
     series = SeriesRecorder(series_file, observers, spec.series_stride)
     snapshots = SnapshotWriter(particles_file, plan.output_dt)
     callbacks = [guard]
     if not scene.driven:
         callbacks.append(EnergyGuard(spec.guard["energy_growth"], spec.series_stride))
     callbacks += [series, snapshots]
+    files = [particles_file, series_file]
+    surface_file = None
+    if plan.surface_dt is not None:
+        stations = scene.surface_stations(plan.dx)
+        surface_file = SurfaceWriter(
+            out_dir / SURFACE_FILE, *stations,
+            {**attrs, **scene.surface_attrs(), "surface_dt": plan.surface_dt},
+            append=carried and carried["SurfaceRecorder"]["records"])
+        files.append(surface_file)
+        callbacks.append(SurfaceRecorder(surface_file, scene, stations, plan.surface_dt,
+                                         scene.surface(plan.dx)))
     checkpoint = None
     if spec.checkpoint_minutes > 0:
         checkpoint = Checkpoint(out_dir / FILE, spec.checkpoint_minutes, spec.config_yaml,
@@ -171,8 +188,8 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None
         callbacks.append(checkpoint)
     if spec.progress != "off":
         callbacks.append(Progress(spec.progress, plan.t_end))
-    record = RunRecord(attrs, (particles_file, series_file), series, snapshots, guard, scene,
-                       spec.guard, compile_s, checkpoint)
+    record = RunRecord(attrs, files, series, snapshots, guard, scene, spec.guard, compile_s,
+                       checkpoint, surface_file)
     return Simulation(stepper, plan.t_end, plan.dx, [*callbacks, record]), record
 
 

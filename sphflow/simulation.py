@@ -59,23 +59,28 @@ class IterationInterval:
 
 class TimeInterval:
     """Due at t = 0 and then every ``interval`` seconds of physical time; the simulation
-    shortens the step that would pass the next time (``next_time``) so that it lands on it."""
+    shortens the step that would pass the next time (``next_time``) so that it lands on it.
+    With ``land=False`` the steps are left alone: due at the first step at or after each
+    time (for frequent outputs, which must not change the time steps)."""
 
-    def __init__(self, interval):
+    def __init__(self, interval, land=True):
         if not interval > 0.0:
             raise ValueError(f"TimeInterval needs a positive interval (got {interval})")
         self.interval = float(interval)
+        self.land = land
         self.next = 0.0
 
     def start(self, clock):
         self.next = clock.t
 
     def next_time(self):
-        return self.next
+        return self.next if self.land else None
 
     def due(self, clock):
         if clock.t >= self.next - clock.eps:
             self.next += self.interval
+            while not self.land and self.next <= clock.t:  # a long step past several times
+                self.next += self.interval
             return True
         return False
 
@@ -236,7 +241,7 @@ class Simulation:
         target = self.t_end
         for cb in self.callbacks:
             next_time = getattr(cb.schedule, "next_time", None)  # TimeInterval
-            if next_time is not None:
+            if next_time is not None and next_time() is not None:
                 target = min(target, next_time())
         if clock.t + dt > target - clock.eps:
             dt = target - clock.t

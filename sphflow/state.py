@@ -139,6 +139,12 @@ class State:
         """The time step the CFL and force limits give next (before any shortening)."""
         return self._st.next_dt()
 
+    def probe(self, px, py, pax, pay):
+        """The fluid pressure at wall points (px, py) whose wall moves with acceleration
+        (pax, pay) there (``core.probe``: Shepard interpolation from the fluid, NaN where
+        none is in the support)."""
+        return self._st.probe(px, py, pax, pay)
+
     def snapshot(self):
         """x, y, u, v, rho, p in the fixed particle order (copies)."""
         return self._st.snapshot()

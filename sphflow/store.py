@@ -186,14 +186,19 @@ class ParticleWriter:
 
 class SeriesWriter:
     """Buffers per-step samples and appends them to ``series.nc`` every ``flush_every`` samples
-    or ``flush_seconds`` of wall time. ``variables``: name -> (units, long_name), the contract's
-    ``SERIES_VARS`` always among them; with ``append``, continues an existing file (cut to its
-    first ``append`` rows)."""
+    or ``flush_seconds`` of wall time. ``variables``: name -> (units, long_name) over ``t``, or
+    (units, long_name, dim) over (t, dim) for a dimension of ``coords`` (dim -> the names along
+    it, stored as a string coordinate, e.g. the gauges); the contract's ``SERIES_VARS`` are
+    always among them. With ``append``, continues an existing file (cut to its first ``append``
+    rows)."""
 
     def __init__(self, path, variables, attrs, flush_every=1000, flush_seconds=5.0,
-                 append=None):
+                 append=None, coords=None):
         self.path = Path(path)
         self.vars = {**SERIES_VARS, **variables}
+        self.coords = dict(coords or {})
+        self.blank = {name: np.full(len(self.coords[meta[2]]), np.nan) if len(meta) > 2
+                      else np.nan for name, meta in self.vars.items()}
         self.buffer = {name: [] for name in ("t", "step", *self.vars)}
         self.flush_every = flush_every
         self.flush_seconds = flush_seconds
@@ -213,8 +218,19 @@ class SeriesWriter:
         sv = self.ds.createVariable("step", "i8", ("t",))
         sv.long_name = "time-step number"
         sv.units = "1"
-        for name, (units, long_name) in self.vars.items():
-            var = self.ds.createVariable(name, "f8", ("t",), chunksizes=(4096,))
+        for dim, names in self.coords.items():
+            self.ds.createDimension(dim, len(names))
+            cv = self.ds.createVariable(dim, str, (dim,))
+            cv.long_name = f"{dim} name"
+            for k, name in enumerate(names):
+                cv[k] = name
+        for name, (units, long_name, *dim) in self.vars.items():
+            if dim:
+                n = len(self.coords[dim[0]])
+                var = self.ds.createVariable(name, "f8", ("t", dim[0]),
+                                             chunksizes=(max(1, 4096 // max(n, 1)), n))
+            else:
+                var = self.ds.createVariable(name, "f8", ("t",), chunksizes=(4096,))
             var.units = units
             var.long_name = long_name
         self.set_attrs(attrs)
@@ -223,7 +239,7 @@ class SeriesWriter:
 
     def append(self, sample):
         for name, values in self.buffer.items():
-            values.append(sample.get(name, np.nan))
+            values.append(sample.get(name, self.blank.get(name, np.nan)))
         n = len(self.buffer["t"])
         if n >= self.flush_every or time.perf_counter() - self.last_flush > self.flush_seconds:
             self.flush()
@@ -231,7 +247,7 @@ class SeriesWriter:
     def flush(self):
         n = len(self.buffer["t"])
         if n:
-            _ensure_room(self.path, 8 * n * len(self.buffer))
+            _ensure_room(self.path, 8 * n * sum(np.size(v[0]) for v in self.buffer.values()))
             sl = slice(self.written, self.written + n)
             for name, values in self.buffer.items():
                 self.ds[name][sl] = np.asarray(values)
@@ -254,6 +270,74 @@ class SeriesWriter:
                 self.flush()
             finally:
                 _nc_call(self.path, self.ds.close)
+
+
+SURFACE_FILE = "surface.nc"
+
+
+class SurfaceWriter:
+    """Appends records of the pressure along a body's surface to ``surface.nc``: dims
+    ``time`` (unlimited) and ``station``; ``s`` (m from the keel along the side) and ``side``
+    (-1 left, +1 right) over station; ``p`` (Pa), ``x``, ``y`` (m) and ``z`` (m above the calm
+    surface) over (time, station). With ``append``, continues the file (cut to ``append``)."""
+
+    VARS = {"p": ("Pa", "fluid pressure at the station"),
+            "x": ("m", "horizontal position of the station"),
+            "y": ("m", "vertical position of the station"),
+            "z": ("m", "height of the station above the calm water surface")}
+
+    def __init__(self, path, s, side, attrs, append=None):
+        self.path = Path(path)
+        if append is not None:
+            keep_records(self.path, "time", append)
+            self.ds = netCDF4.Dataset(self.path, "a")
+            self.count = append
+            self.set_attrs(attrs)
+            return
+        self.ds = netCDF4.Dataset(self.path, "w", format="NETCDF4")
+        self.ds.createDimension("time", None)
+        self.ds.createDimension("station", s.size)
+        tv = self.ds.createVariable("time", "f8", ("time",))
+        tv.units, tv.long_name, tv.standard_name = "s", "physical time", "time"
+        sv = self.ds.createVariable("s", "f8", ("station",))
+        sv.units, sv.long_name = "m", "distance from the keel along the side"
+        sv[:] = s
+        dv = self.ds.createVariable("side", "i1", ("station",))
+        dv.units, dv.long_name = "1", "side of the body: -1 left, +1 right"
+        dv[:] = side
+        for name, (units, long_name) in self.VARS.items():
+            var = self.ds.createVariable(name, "f8", ("time", "station"),
+                                         chunksizes=(1, s.size))
+            var.units, var.long_name = units, long_name
+        self.set_attrs(attrs)
+        self.ds.sync()
+        self.count = 0
+
+    def columns(self):
+        """Every record so far: time, s, side and the (time, station) variables, as arrays."""
+        _nc_call(self.path, self.ds.sync)
+        return {name: np.asarray(self.ds[name][:]) for name in ("time", "s", "side", *self.VARS)}
+
+    def write(self, t, values):
+        _ensure_room(self.path, 8 * (len(self.VARS) + 1) * self.ds.dimensions["station"].size)
+        k = self.count
+        self.ds["time"][k] = t
+        for name in self.VARS:
+            self.ds[name][k, :] = values[name]
+        _nc_call(self.path, self.ds.sync)
+        self.count += 1
+
+    def set_attrs(self, attrs):
+        self.ds.setncatts(_clean_attrs(attrs))
+
+    def close(self):
+        if self.ds.isopen():
+            _nc_call(self.path, self.ds.close)
+
+
+def open_surface(run_dir, chunks=None):
+    """``surface.nc`` of a run directory (a scene with a body) as an xarray Dataset."""
+    return xr.open_dataset(Path(run_dir) / SURFACE_FILE, chunks=chunks)
 
 
 def write_error(run_dir, status, message):

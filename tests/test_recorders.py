@@ -14,7 +14,7 @@ from tests.helpers import DX, cloud
 
 
 class _Scene:
-    def score(self, series, state):
+    def score(self, series, state, surface=None):
         return {"error_test": float(len(series["t"]))}
 
 

@@ -5,3 +5,4 @@ column_width: 0.146      # L, m (Koshizuka & Oka's column)
 t_end_nondim: 2.5        # default end time as T = t sqrt(2 g / L)
 output_dt_nondim: 0.25   # default snapshot interval in T
 gravity: true
+gauges: []      # pressure gauges on the walls: {name, x, y[, size]} (series.nc: gauge_p)

@@ -6,3 +6,4 @@ depth: 0.5       # water depth H, m
 t_end: 1.0       # default end time, s
 output_dt: 0.1   # default snapshot interval, s
 gravity: true
+gauges: []      # pressure gauges on the walls: {name, x, y[, size]} (series.nc: gauge_p)

@@ -16,3 +16,10 @@ reference: null     # yettou2006: score against the 25-degree experiment
 t_end: 0.04         # s
 output_dt: 0.01     # s: snapshots at 0, 10, 20, 30 (the paper's Fig. 4) and 40 ms
 gravity: true
+gauges:             # pressure gauges (series.nc: gauge_p), s m up the right side from the keel
+  - {name: R10, s: 0.1, side: right}
+  - {name: R20, s: 0.2, side: right}
+  - {name: R30, s: 0.3, side: right}
+  - {name: R40, s: 0.4, side: right}
+  - {name: R50, s: 0.5, side: right}
+surface_dt: 0.0005  # s between records of surface.nc, the pressure along both sides

@@ -11,6 +11,7 @@ written into the first one.
   vtk        <run>/vtk/particles_NNNN.vtu + particles.pvd for ParaView (every completed run)
   spacing    spacing.png, spacing.csv, spacing.md      (clumping: nearest-neighbour distances)
   bench      bench_speedup.png, .csv, .md              (every sphflow-bench CSV in DIR)
+  pressure   pressure.png, pressure.csv                (wedges: Cp against z/(Vt); gauges)
 Every kind but bench also writes runs.csv and lists the jobs that did not complete.
 """
 
@@ -26,7 +27,7 @@ from .spacing import spacing_history
 from .sweep import failed_jobs, open_sweep
 
 KINDS = ("speedup", "velocity", "particles", "error", "front", "report", "stability", "vtk",
-         "spacing", "bench")
+         "spacing", "bench", "pressure")
 
 
 def _cell(v):
@@ -98,6 +99,14 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms"):
     elif kind == "front":
         front_figure(done, d / "front.png")
         written.append(d / "front.png")
+    elif kind == "pressure":
+        import pandas as pd
+
+        from .pressure import pressure_figure
+
+        rows = pressure_figure(done, d / "pressure.png")
+        pd.DataFrame(rows).to_csv(d / "pressure.csv", index=False)
+        written += [d / "pressure.png", d / "pressure.csv"]
     return written, failed_jobs(table)
 
 

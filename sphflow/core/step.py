@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import cells, integrate, rates, strips
+from . import cells, integrate, probe, rates, strips
 from .eos import tait_b
 from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
                      X0, Y, Y0)
@@ -117,6 +117,7 @@ class Stepper:
             inv_wdx=self.inv_wdx)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
+        self._probe = None
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
         g = self.grid
         rows = strips.strip_rows(params.strip_factor)
@@ -257,6 +258,17 @@ class Stepper:
         k = np.empty(self.n, dtype=np.int8)
         k[self.ik[PID]] = self.ik[KIND]
         return k
+
+    def probe(self, px, py, pax, pay):
+        """``core.probe.probe_pressure`` at the points (px, py) (walls accelerating with
+        (pax, pay) there); compiled for this stepper at the first call."""
+        out = np.empty(px.size)
+        args = (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
+                self.params.kernel, px, py, pax, pay, out)
+        if self._probe is None:
+            self._probe = specialise(probe.probe_pressure, args, ("kernel",))
+        self._probe(*args)
+        return out
 
     def totals(self, y_ref=0.0):
         p = self.params

@@ -286,9 +286,12 @@ class Scene(abc.ABC):
     default_t_end: float
     default_output_dt: float
 
-    def __init__(self, gravity):
+    def __init__(self, gravity, gauges=()):
+        from ..gauges import parse_gauges
+
         self.gravity = bool(gravity)
         self.g = GRAVITY if self.gravity else 0.0  # the g of the physics (0: no gravity)
+        self.gauge_specs = parse_gauges(gauges)
 
     @abc.abstractmethod
     def v_ref(self):
@@ -312,7 +315,17 @@ class Scene(abc.ABC):
         """This scene's stability checks (``state.Check``), beside the guard's own."""
         return []
 
-    def score(self, series, state):
-        """Errors against the scene's reference from the series (dict of arrays) and the final
-        ``State``: a dict of ``error_*`` (and other) attributes."""
+    def make_gauges(self, dx):
+        """The ``gauges.Gauges`` of ``scene.gauges`` at spacing dx, or None without any;
+        ConfigError for a gauge that is not on a wall or the body."""
+        return None
+
+    def surface_stations(self, dx):
+        """A body scene's stations for ``surface.nc`` (``recorders.SurfaceRecorder``), or None."""
+        return None
+
+    def score(self, series, state, surface=None):
+        """Errors against the scene's reference from the series (dict of arrays), the final
+        ``State`` and, for a scene with a body, the surface records (``surface.nc`` as arrays):
+        a dict of ``error_*`` (and other) attributes."""
         return {}

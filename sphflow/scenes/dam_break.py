@@ -18,8 +18,8 @@ from .tank import TankScene, free_fall_speed, water
 class DamBreak(TankScene):
     name = "dam_break"
 
-    def __init__(self, *, column_width, t_end_nondim, output_dt_nondim, gravity):
-        super().__init__(gravity)
+    def __init__(self, *, column_width, t_end_nondim, output_dt_nondim, gravity, gauges):
+        super().__init__(gravity, gauges)
         self.column = float(column_width)
         self.width = 4.0 * self.column
         self.wall_height = 2.2 * self.column
@@ -56,7 +56,7 @@ class DamBreak(TankScene):
         t = np.asarray(series["t"])
         return t * math.sqrt(2.0 * GRAVITY / lc), np.asarray(series["front_x"]) / lc
 
-    def score(self, series, state, t_max_nondim=2.5):
+    def score(self, series, state, surface=None, t_max_nondim=2.5):
         """Relative RMS and max front error against each reference, up to T = 2.5."""
         return self.front_errors(series, state.dx, t_max_nondim)
 

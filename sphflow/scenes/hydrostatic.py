@@ -14,8 +14,8 @@ class Hydrostatic(TankScene):
 
     name = "hydrostatic"
 
-    def __init__(self, *, width, depth, t_end, output_dt, gravity):
-        super().__init__(gravity)
+    def __init__(self, *, width, depth, t_end, output_dt, gravity, gauges):
+        super().__init__(gravity, gauges)
         self.width = float(width)
         self.depth = float(depth)
         self.wall_height = 1.2 * self.depth
@@ -44,7 +44,7 @@ class Hydrostatic(TankScene):
         theory = state.constants.rho0 * state.gravity * (self.surface(dx) - 0.5 * dx)
         return {"p_bottom": p, "p_bottom_theory": theory}
 
-    def score(self, series, state):
+    def score(self, series, state, surface=None):
         """RMS pressure error in the lower half of the water, as a fraction of rho0 g H."""
         g, rho0 = state.gravity, state.constants.rho0
         if g == 0.0:

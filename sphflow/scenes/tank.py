@@ -59,6 +59,15 @@ class TankScene(Scene):
     def build(self, dx, layers, rho0, b):
         return self.tank(dx, layers, rho0, b), None
 
+    def make_gauges(self, dx):
+        from ..gauges import Gauges, wall_locator
+
+        if not self.gauge_specs:
+            return None
+        locate = wall_locator(self.gauge_specs, self.width, self.spacings(self.width, dx) * dx,
+                              self.wall_height)
+        return Gauges(self.gauge_specs, locate, dx)
+
     def info(self, dx):
         return {"tank_width": self.spacings(self.width, dx) * dx}
 

@@ -18,12 +18,14 @@ from ..core.body import RigidBody
 from ..core.fields import BODY
 from ..core.guard import inside_wedge
 from ..reference import load_reference
+from ..config import ConfigError
 from ..state import Breach, Observe
 from ..theory import GRAVITY
 from .base import Particles, wall_behind, wall_count
 from .tank import TankScene, free_fall_speed, water
 
 YETTOU = "wedge_yettou2006_25deg_velocity"
+ZHAO_FALTINSEN = "wedge_zhao_faltinsen1993_similarity"
 
 KINEMATICS = {
     "body_z": ("m", "keel elevation above the calm water surface"),
@@ -45,8 +47,9 @@ class Wedge(TankScene):
     name = "wedge"
 
     def __init__(self, *, deadrise, breadth, mass, v0, drop_height, tank_width, water_depth,
-                 dof, heel, motion, reference, t_end, output_dt, gravity):
-        super().__init__(gravity)
+                 dof, heel, motion, reference, t_end, output_dt, gravity, gauges, surface_dt):
+        super().__init__(gravity, gauges)
+        self.default_surface_dt = float(surface_dt)
         self.deadrise = float(deadrise)
         self.beta = math.radians(self.deadrise)
         self.breadth = float(breadth)
@@ -170,6 +173,65 @@ class Wedge(TankScene):
     def checks(self):
         return [InsideWedge(self)]
 
+    def side_length(self):
+        """Keel to chine along a side, m."""
+        return 0.5 * self.breadth / math.cos(self.beta)
+
+    def side_points(self, s, side, body):
+        """Points at distances ``s`` from the keel along the sides ``side`` (-1 left, +1 right)
+        of the wedge in the state ``body`` (a ``state.BodyState``): (x, y, tx, ty, ax, ay),
+        with the unit tangent up the side and the wall's acceleration there."""
+        s, side = np.asarray(s, dtype=float), np.asarray(side, dtype=float)
+        xk, yk, th = self.wedge_frame(body)
+        c, sn = math.cos(th), math.sin(th)
+        bx, by = side * s * math.cos(self.beta), s * math.sin(self.beta)  # keel frame
+        tx0, ty0 = side * math.cos(self.beta), np.full(s.shape, math.sin(self.beta))
+        x, y = xk + c * bx - sn * by, yk + sn * bx + c * by
+        tx, ty = c * tx0 - sn * ty0, sn * tx0 + c * ty0
+        rx, ry = x - body.x, y - body.y  # from the centre of mass
+        ax = body.ax - body.alpha * ry - body.omega ** 2 * rx
+        ay = body.ay + body.alpha * rx - body.omega ** 2 * ry
+        return x, y, tx, ty, ax, ay
+
+    def make_gauges(self, dx):
+        from ..gauges import Gauges, wall_locator
+
+        if not self.gauge_specs:
+            return None
+        on_body = [k for k, g in enumerate(self.gauge_specs) if g.on_body]
+        on_walls = [k for k, g in enumerate(self.gauge_specs) if not g.on_body]
+        for k in on_body:
+            g = self.gauge_specs[k]
+            if g.s > self.side_length():
+                raise ConfigError(f"scene.gauges[{k}].s", g.s, f"a distance from 0 to "
+                                  f"{self.side_length():.4g} m (keel to chine)")
+        walls = wall_locator([self.gauge_specs[k] for k in on_walls], self.width,
+                             self.spacings(self.width, dx) * dx, self.wall_height)
+        s = np.array([self.gauge_specs[k].s for k in on_body])
+        side = np.array([1.0 if self.gauge_specs[k].side == "right" else -1.0 for k in on_body])
+        n = len(self.gauge_specs)
+
+        def locate(state):
+            out = [np.zeros(n) for _ in range(6)]
+            for rows, values in ((on_body, self.side_points(s, side, state.body)),
+                                 (on_walls, walls(state))):
+                for arr, v in zip(out, values):
+                    arr[rows] = v
+            return out
+
+        return Gauges(self.gauge_specs, locate, dx)
+
+    def surface_attrs(self):
+        """The attributes of ``surface.nc`` beside the run's: the similarity scales."""
+        return {"t_contact": self.t_contact, "v0": self.v0, "deadrise": self.deadrise,
+                "breadth": self.breadth}
+
+    def surface_stations(self, dx):
+        """Stations along both sides at most a spacing apart, keel to chine: (s, side)."""
+        n = max(1, math.ceil(self.side_length() / dx))
+        s = (np.arange(n) + 0.5) * self.side_length() / n
+        return np.concatenate([s, s]), np.concatenate([-np.ones(n), np.ones(n)])
+
     def theory_band(self, t, g):
         """Downward speed of von Karman and Wagner at times t after first contact (NaN past
         chine wetting)."""
@@ -179,9 +241,60 @@ class Wedge(TankScene):
                                  breadth=self.breadth)
         return vk, wg
 
-    def score(self, series, state):
-        """The velocity against momentum theory (free fall) or the force against it (forced
-        entry), and against the experiment where the scene names one."""
+    def similarity_peak(self, surface, rho0, dx):
+        """The pressure peak of a constant-speed entry in similarity variables, from the
+        surface records: for every record in the similarity window (from when V t spans ten
+        particle spacings, after the first-contact acoustic phase, to 80% of Wagner's
+        chine-wetting time), the profile averaged over the two sides (a symmetric entry:
+        half the noise), its largest Cp = p / (0.5 rho0 V^2) and the height of that station
+        above the calm surface over V t. Returns (t after contact, Cp_max, eta_max) of those
+        records."""
+        V = self.v0
+        tau = np.asarray(surface["time"]) - self.t_contact
+        t_chine = 0.5 * self.breadth * 2.0 * math.tan(self.beta) / (math.pi * V)
+        rows = np.flatnonzero((V * tau >= 10.0 * dx) & (tau <= 0.8 * t_chine))
+        side = np.asarray(surface["side"])
+        left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
+        p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
+        z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
+        peak = np.argmax(p, axis=1)
+        k = np.arange(rows.size)
+        return (tau[rows], p[k, peak] / (0.5 * rho0 * V * V),
+                z[k, peak] / (V * tau[rows]))
+
+    def pressure_scores(self, surface, series, rho0, dx):
+        """A forced entry's pressure and force in similarity variables over the similarity
+        window (``similarity_peak``): ``cp_max``, ``eta_max`` (medians), the window
+        (``similarity_t_start``, ``similarity_t_end``, s after contact), the force coefficient
+        F / (rho0 V^3 t) (median; ``force_coefficient``) beside Wagner's pi^3 / (4 tan^2 beta)
+        and von Karman's pi / tan^2 beta, and where Zhao & Faltinsen (1993) tabulate this
+        deadrise (``shared/reference/wedge_zhao_faltinsen1993_similarity.csv``) their values
+        and ``error_cp_max``, ``error_eta_max`` (fractions of them)."""
+        tau, cp, eta = self.similarity_peak(surface, rho0, dx)
+        if tau.size == 0:
+            return {}
+        V, tb2 = self.v0, math.tan(self.beta) ** 2
+        t = np.asarray(series["t"]) - self.t_contact
+        window = (t >= tau[0]) & (t <= tau[-1])
+        out = {"cp_max": float(np.median(cp)), "eta_max": float(np.median(eta)),
+               "similarity_t_start": float(tau[0]), "similarity_t_end": float(tau[-1]),
+               "force_coefficient": float(np.median(np.asarray(series["body_fz"])[window] /
+                                                    (rho0 * V ** 3 * t[window]))),
+               "force_coefficient_wagner": math.pi ** 3 / (4.0 * tb2),
+               "force_coefficient_von_karman": math.pi / tb2}
+        ref = load_reference(ZHAO_FALTINSEN)
+        row = np.flatnonzero(np.isclose(ref["beta_deg"], self.deadrise))
+        if row.size:
+            cp_ref, eta_ref = float(ref["Cp_max"][row[0]]), float(ref["eta_max"][row[0]])
+            out.update({"cp_max_reference": cp_ref, "eta_max_reference": eta_ref,
+                        "error_cp_max": abs(out["cp_max"] / cp_ref - 1.0),
+                        "error_eta_max": abs(out["eta_max"] / eta_ref - 1.0)})
+        return out
+
+    def score(self, series, state, surface=None):
+        """The velocity against momentum theory (free fall) or the force against it and the
+        pressure peak against the similarity solution (forced entry), and against the
+        experiment where the scene names one."""
         rho0, g = state.constants.rho0, state.gravity
         t = np.asarray(series["t"]) - self.t_contact
         down = -np.asarray(series["body_w"])
@@ -200,6 +313,8 @@ class Wedge(TankScene):
                 scale = fw[early].max()
                 d = theory.band_distance(fa[early], fk[early], fw[early]) / scale
                 out["error_force_theory"] = float(np.sqrt(np.mean(d * d)))
+            if surface is not None:
+                out.update(self.pressure_scores(surface, series, rho0, state.dx))
             return out
         vk, wg = self.theory_band(ta, g)
         valid = np.isfinite(vk) & np.isfinite(wg)

@@ -119,3 +119,38 @@ def test_first_contact_keeps_the_fluid_out_of_the_wedge_at_every_deadrise(tmp_pa
     deepest = deepest_fluid(tmp_path)
     allowed = 0.5 * (1.0 - math.cos(math.radians(deadrise))) + 0.1
     assert deepest < allowed, (deepest, allowed)
+
+
+def test_the_similarity_peak_is_found_where_a_synthetic_profile_puts_it():
+    scene = make_scene("wedge_forced", "scene.deadrise=30")
+    V, dx, rho = scene.v0, 0.002, 1000.0
+    times = np.linspace(0.0, 0.04, 81)
+    s = (np.arange(300) + 0.5) * scene.side_length() / 300
+    z = s[None] * math.sin(scene.beta) - V * times[:, None]  # the keel at -V t
+    tau = np.maximum(times, 1e-9)[:, None]
+    cp = 5.0 + 2.0 * np.exp(-((z / (V * tau) - 0.42) / 0.1) ** 2)  # peak 7 at eta 0.42
+    p = cp * 0.5 * rho * V * V
+    surface = {"time": times, "side": np.r_[-np.ones(300), np.ones(300)],
+               "p": np.hstack([p, p]), "z": np.hstack([z, z])}
+    t, cp_max, eta_max = scene.similarity_peak(surface, rho, dx)
+    assert t.min() >= 10 * dx / V and t.max() <= 0.8 * 0.0437  # the window
+    np.testing.assert_allclose(cp_max, 7.0, rtol=0.02)
+    station = (s[1] - s[0]) * math.sin(scene.beta) / (V * t)  # a station's height, in eta
+    assert np.all(np.abs(eta_max - 0.42) <= 0.5 * station + 1e-3)
+    assert abs(np.median(eta_max) - 0.42) < 0.01
+
+
+@pytest.mark.slow
+def test_a_forced_entry_reports_its_pressure_peak_and_force_in_similarity_variables(tmp_path):
+    spec = run_spec(["scene=wedge_forced", "scene.deadrise=30", "scene.gravity=false",
+                     "size=25000", "output.progress=off"])
+    assert run(spec, tmp_path).status == "completed"
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        a = s.attrs
+    assert a["cp_max_reference"] == 6.927 and a["eta_max_reference"] == 0.4243
+    assert 0.5 < a["cp_max"] / 6.927 < 2.0 and 0.0 < a["eta_max"] < 1.0
+    assert a["error_cp_max"] == pytest.approx(abs(a["cp_max"] / 6.927 - 1.0))
+    assert a["similarity_t_start"] < a["similarity_t_end"] <= 0.8 * 0.0437
+    # the force lies between von Karman's and Wagner's coefficients
+    assert a["force_coefficient_von_karman"] < a["force_coefficient"] < \
+        a["force_coefficient_wagner"]

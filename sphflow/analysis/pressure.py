@@ -1,0 +1,114 @@
+"""Slamming pressure from stored runs: the wedge's pressure in similarity variables and the gauge
+histories (``sphflow-analyze pressure``)."""
+
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+
+from ..store import SURFACE_FILE, open_series, open_surface  # noqa: E402
+
+
+def run_scene(run_dir):
+    """The scene object of a stored run, rebuilt from its config (the ``config`` attribute)."""
+    from ..scenes import make_scene
+
+    with open_series(run_dir) as s:
+        config = yaml.safe_load(s.attrs["config"])["scene"]
+    params = {k: v for k, v in config.items() if k not in ("name", "_target_")}
+    return make_scene(config["_target_"], params)
+
+
+def surface_columns(run_dir):
+    with open_surface(run_dir) as d:
+        return {name: d[name].values for name in ("time", "s", "side", "p", "z")}, dict(d.attrs)
+
+
+def wedge_pressure(run_dir):
+    """(scores, records) of a forced wedge entry: the attributes ``Wedge.pressure_scores``
+    gives, and the similarity window's records (t after contact, Cp_max, eta_max)."""
+    scene = run_scene(run_dir)
+    surface, attrs = surface_columns(run_dir)
+    with open_series(run_dir) as s:
+        series = {"t": s.t.values, "body_fz": s.body_fz.values}
+    scores = scene.pressure_scores(surface, series, attrs["rho0"], attrs["dx"])
+    return scores, scene.similarity_peak(surface, attrs["rho0"], attrs["dx"])
+
+
+def wagner_outer_cp(eta, deadrise):
+    """Wagner's outer solution on a wedge at constant speed, Cp = pi / (tan b sqrt(1 - x^2))
+    - x^2 / (1 - x^2) with x the distance from the keel over the wetted half-width, at heights
+    eta = z / (V t) above the calm surface (x = 2 (eta + 1) / pi); NaN past the contact."""
+    tb = math.tan(math.radians(deadrise))
+    xi = 2.0 * (np.asarray(eta) + 1.0) / math.pi
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cp = math.pi / (tb * np.sqrt(1.0 - xi * xi)) - xi * xi / (1.0 - xi * xi)
+    return np.where((xi >= 0) & (xi < 1.0), cp, np.nan)
+
+
+def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75)):
+    """pressure.png: for each wedge run with a surface file, Cp against z / (V t) at the given
+    fractions of its similarity window (both sides averaged), with Zhao & Faltinsen's peak and
+    Wagner's outer solution; for each run with gauges, their histories. Returns the rows of
+    pressure.csv (one per run)."""
+    wedges = [Path(d) for d in run_dirs if (Path(d) / SURFACE_FILE).is_file()]
+    gauged = [Path(d) for d in run_dirs if _has_gauges(d)]
+    panels = len(wedges) + len(gauged)
+    fig, axes = plt.subplots(max(panels, 1), 1, figsize=(8, 3.6 * max(panels, 1)),
+                             squeeze=False)
+    rows = []
+    for ax, run in zip(axes[:, 0], wedges):
+        scores, (tau, _, _) = wedge_pressure(run)
+        surface, attrs = surface_columns(run)
+        rows.append({"run": str(run), **scores})
+        if tau.size == 0:
+            ax.set_title(f"{run.name}: no record in the similarity window")
+            continue
+        V, rho, beta = attrs["v0"], attrs["rho0"], attrs["deadrise"]
+        left, right = surface["side"] < 0, surface["side"] > 0
+        t = surface["time"] - attrs["t_contact"]
+        for frac in times:
+            k = int(np.argmin(np.abs(t - (tau[0] + frac * (tau[-1] - tau[0])))))
+            p = 0.5 * (surface["p"][k][left] + surface["p"][k][right])
+            z = 0.5 * (surface["z"][k][left] + surface["z"][k][right])
+            ax.plot(z / (V * t[k]), p / (0.5 * rho * V * V), ".-", ms=3, lw=0.8,
+                    label=f"t = {t[k] * 1e3:.1f} ms")
+        eta = np.linspace(-1.0, 0.6, 300)
+        ax.plot(eta, wagner_outer_cp(eta, beta), "k--", lw=1, label="Wagner (outer)")
+        if "cp_max_reference" in scores:
+            ax.plot(scores["eta_max_reference"], scores["cp_max_reference"], "k*", ms=12,
+                    label="Zhao & Faltinsen peak")
+        ax.plot(scores["eta_max"], scores["cp_max"], "rx", ms=10, mew=2,
+                label=f"sphflow peak (median): Cp {scores['cp_max']:.3g}")
+        top = max(scores["cp_max"], scores.get("cp_max_reference", 0))
+        ax.set_ylim(-0.1 * top, 1.6 * top)
+        ax.set_xlim(-1.0, 1.2)
+        ax.set_xlabel("z / (V t)")
+        ax.set_ylabel("Cp = p / (0.5 rho V^2)")
+        ax.set_title(f"{run.name}: deadrise {beta:g} deg, dx = {attrs['dx'] * 1e3:.2f} mm")
+        ax.legend(fontsize=7)
+    for ax, run in zip(axes[len(wedges):, 0], gauged):
+        with open_series(run) as s:
+            for k, name in enumerate(s.gauge.values):
+                ax.plot(s.t.values, s.gauge_p.values[:, k] / 1e3, lw=0.8, label=str(name))
+        ax.set_xlabel("t, s")
+        ax.set_ylabel("p, kPa")
+        ax.set_title(f"{run.name}: gauges")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+    return rows
+
+
+def _has_gauges(run_dir):
+    try:
+        with open_series(run_dir) as s:
+            return "gauge_p" in s
+    except (OSError, ValueError):
+        return False
