@@ -119,6 +119,9 @@ class HydrostaticConf(SceneConf):
 @dataclass
 class DamBreakConf(SceneConf):
     column_width: float = MISSING
+    column_height: float = MISSING
+    tank_length: float = MISSING
+    wall_height: float = MISSING
     t_end_nondim: float = MISSING
     output_dt_nondim: float = MISSING
 
@@ -145,6 +148,7 @@ class WedgeConf(SceneConf):
 SCENE_SCHEMAS = {
     "sphflow.scenes.hydrostatic.Hydrostatic": HydrostaticConf,
     "sphflow.scenes.dam_break.DamBreak": DamBreakConf,
+    "sphflow.scenes.dam_break.DamBreakBuchner": DamBreakConf,
     "sphflow.scenes.wedge.Wedge": WedgeConf,
 }
 

@@ -93,17 +93,38 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75)):
         ax.set_title(f"{run.name}: deadrise {beta:g} deg, dx = {attrs['dx'] * 1e3:.2f} mm")
         ax.legend(fontsize=7)
     for ax, run in zip(axes[len(wedges):, 0], gauged):
-        with open_series(run) as s:
-            for k, name in enumerate(s.gauge.values):
-                ax.plot(s.t.values, s.gauge_p.values[:, k] / 1e3, lw=0.8, label=str(name))
-        ax.set_xlabel("t, s")
-        ax.set_ylabel("p, kPa")
-        ax.set_title(f"{run.name}: gauges")
-        ax.legend(fontsize=7)
+        _gauge_panel(ax, run)
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     plt.close(fig)
     return rows
+
+
+def _gauge_panel(ax, run):
+    """The gauge histories of a run; Buchner's dam break in p / (rho g H) against
+    t sqrt(g / H), with the data of P1."""
+    from ..reference import load_reference
+
+    with open_series(run) as s:
+        a = s.attrs
+        buchner = a.get("scene") == "dam_break_buchner"
+        height = a.get("column_height", 1.0)
+        t = s.t.values * (math.sqrt(a["gravity"] / height) if buchner else 1.0)
+        scale = a["rho0"] * a["gravity"] * height if buchner else 1e3
+        for k, name in enumerate(s.gauge.values):
+            ax.plot(t, s.gauge_p.values[:, k] / scale, lw=0.8, label=str(name))
+    if buchner:
+        ref = load_reference("dambreak_buchner2002_P1_pressure")
+        ax.plot(ref["time"], ref["P1"], "k.", ms=4, label="Buchner (2002), P1")
+        ax.set_xlim(1.5, 7.5)
+        ax.set_ylim(-0.3, 1.6)
+        ax.set_xlabel("t sqrt(g / H)")
+        ax.set_ylabel("p / (rho g H)")
+    else:
+        ax.set_xlabel("t, s")
+        ax.set_ylabel("p, kPa")
+    ax.set_title(f"{run.name}: gauges, {a['n_particles']:,} particles")
+    ax.legend(fontsize=7)
 
 
 def _has_gauges(run_dir):

@@ -1,8 +1,14 @@
-"""Collapse of a water column of width L and height 2L in a tank 4L wide.
+"""Collapse of a water column at the left wall of a tank.
 
-References (non-dimensional surge front Z = x_front / L against T = t sqrt(2 g / L)):
-Koshizuka & Oka (1996), L = 0.146 m, and Martin & Moyce (1952), a = 1.125 in, as digitised in
-``shared/reference/dambreak_*.csv`` (copies in ``sphflow/data``).
+``dam_break``: a column of width L and height 2L in a tank 4L long; references (the surge front
+Z = x_front / L against T = t sqrt(2 g / L)): Koshizuka & Oka (1996), L = 0.146 m, and Martin &
+Moyce (1952), a = 1.125 in, as digitised in ``shared/reference/dambreak_*.csv`` (copies in
+``sphflow/data``).
+
+``dam_break_buchner`` (``DamBreakBuchner``): Buchner's (2002) column H = 0.6 m high and 2H wide
+in a tank 5.366 H long, the pressure on the downstream wall at probe P1 against
+``shared/reference/dambreak_buchner2002_P1_pressure.csv``, in p / (rho g H) against
+T = t sqrt(g / H).
 """
 
 import math
@@ -18,25 +24,30 @@ from .tank import TankScene, free_fall_speed, water
 class DamBreak(TankScene):
     name = "dam_break"
 
-    def __init__(self, *, column_width, t_end_nondim, output_dt_nondim, gravity, gauges):
+    def __init__(self, *, column_width, column_height, tank_length, wall_height, t_end_nondim,
+                 output_dt_nondim, gravity, gauges):
         super().__init__(gravity, gauges)
         self.column = float(column_width)
-        self.width = 4.0 * self.column
-        self.wall_height = 2.2 * self.column
-        self.t_scale = math.sqrt(self.column / (2.0 * GRAVITY))
+        self.height = float(column_height)
+        self.width = float(tank_length)
+        self.wall_height = float(wall_height)
+        self.t_scale = self.time_scale()
         self.default_t_end = t_end_nondim * self.t_scale
         self.default_output_dt = output_dt_nondim * self.t_scale
 
+    def time_scale(self):
+        """The unit of the non-dimensional time T (s): sqrt(L / 2g), T = t sqrt(2 g / L)."""
+        return math.sqrt(self.column / (2.0 * GRAVITY))
+
     def water(self, dx):
-        return [water(0, 0, self.spacings(self.column, dx),
-                      self.spacings(2.0 * self.column, dx))]
+        return [water(0, 0, self.spacings(self.column, dx), self.spacings(self.height, dx))]
 
     def column_width(self, dx):
         return self.spacings(self.column, dx) * dx
 
     def v_ref(self):
-        """Reference speed for c0: free fall over the column height 2L."""
-        return free_fall_speed(2.0 * self.column, GRAVITY)
+        """Reference speed for c0: free fall over the column's height."""
+        return free_fall_speed(self.height, GRAVITY)
 
     def info(self, dx):
         return {**super().info(dx), "column_width": self.column_width(dx),
@@ -76,3 +87,57 @@ class DamBreak(TankScene):
             out["error_front_rms" + suffix] = float(np.sqrt(np.mean(rel * rel)))
             out["error_front_max" + suffix] = float(np.max(np.abs(rel)))
         return out
+
+
+BUCHNER = "dambreak_buchner2002_P1_pressure"
+
+
+class DamBreakBuchner(DamBreak):
+    """Buchner's (2002) dam break: the pressure at gauge P1 on the downstream wall."""
+
+    name = "dam_break_buchner"
+
+    def time_scale(self):
+        """The unit of T (s): sqrt(H / g), T = t sqrt(g / H)."""
+        return math.sqrt(self.height / GRAVITY)
+
+    def observers(self):
+        return []  # the front runs into the wall at once: the gauges are the observables
+
+    def score(self, series, state, surface=None):
+        """For every gauge, p / (rho0 g H) against Buchner's P1 over T = 2 to 7: the RMS error
+        (``error_gauge_rms``, suffixed ``_<name>`` for each gauge but P1, as fractions of
+        rho0 g H), the arrival time (p first above 0.1 rho0 g H), the first peak (T < 3.3),
+        the plateau (mean over T = 3.3 to 5) and the second peak (T > 5), with their errors
+        relative to the data's."""
+        if "gauge_p" not in series or state.gravity == 0.0:
+            return {}
+        ref = load_reference(BUCHNER)
+        scale = state.constants.rho0 * state.gravity * self.height
+        T = np.asarray(series["t"]) / self.t_scale
+        out = {}
+        for k, gauge in enumerate(self.gauge_specs):
+            if T[-1] < 7.0 - 1e-6:  # the data run to T = 7
+                break
+            p = np.asarray(series["gauge_p"])[:, k] / scale
+            suffix = "" if gauge.name == "P1" else f"_{gauge.name}"
+            got, want = _features(T, p), _features(ref["time"], ref["P1"])
+            window = (ref["time"] >= 2.0) & (ref["time"] <= 7.0)
+            d = np.interp(ref["time"][window], T, p) - ref["P1"][window]
+            out[f"error_gauge_rms{suffix}"] = float(np.sqrt(np.mean(d * d)))
+            for name in got:
+                out[f"gauge_{name}{suffix}"] = got[name]
+                out[f"error_gauge_{name}{suffix}"] = abs(got[name] / want[name] - 1.0)
+        return out
+
+
+def _features(T, p):
+    """Arrival time, first peak, plateau and second peak of a P1 history (p / rho g H)."""
+    T, p = np.asarray(T), np.asarray(p)
+    wet = np.flatnonzero((T >= 2.0) & (p > 0.1))
+    first = (T >= 2.0) & (T < 3.3)
+    plateau = (T >= 3.3) & (T <= 5.0)
+    second = (T > 5.0) & (T <= 7.0)
+    return {"arrival": float(T[wet[0]]) if wet.size else float("nan"),
+            "first_peak": float(p[first].max()), "plateau": float(p[plateau].mean()),
+            "second_peak": float(p[second].max())}

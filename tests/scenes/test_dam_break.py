@@ -35,3 +35,32 @@ def test_surge_front_follows_koshizuka_oka_at_tiny_size(spec_for, tmp_path):
     assert attrs["error_front_rms"] < 0.12
     assert np.all(np.diff(front) >= -1e-9 * front.max())  # the front never runs backwards much
     assert front[-1] / attrs["column_width"] > 2.5  # it has really moved: Z(2.5) > 2.5
+
+
+def test_buchner_features_are_read_off_a_history_as_the_data_define_them():
+    from sphflow.scenes.dam_break import BUCHNER, _features
+
+    ref = load_reference(BUCHNER)
+    got = _features(ref["time"], ref["P1"])
+    assert got["arrival"] == pytest.approx(2.49148)  # first above 0.1 rho g H
+    assert got["first_peak"] == pytest.approx(0.68698) and got["second_peak"] > 0.87
+    assert 0.53 < got["plateau"] < 0.55
+
+
+def test_buchner_scores_a_history_against_the_data():
+    scene = make_scene("dam_break_buchner")
+    ref = load_reference("dambreak_buchner2002_P1_pressure")
+
+    class State:
+        gravity = 9.81
+
+        class constants:
+            rho0 = 1000.0
+
+    T = np.linspace(0.0, 7.0, 14001)
+    exact = np.interp(T, ref["time"], ref["P1"]) * 1000.0 * 9.81 * 0.6
+    gauges = np.c_[exact, 1.1 * exact]  # P1 as the data, P1_low 10% high
+    out = scene.score({"t": T * scene.t_scale, "gauge_p": gauges}, State)
+    assert out["error_gauge_rms"] < 0.01 and out["error_gauge_plateau"] < 0.01
+    assert out["error_gauge_plateau_P1_low"] == pytest.approx(0.1, rel=0.02)
+    assert out["error_gauge_arrival"] < 0.02
