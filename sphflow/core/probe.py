@@ -15,9 +15,8 @@ import math
 
 import numba as nb
 
-from .cells import cell_of, row_span
-from .fields import FLUID, KIND, M, P, RHO, X, Y
-from .kernels import SUPPORT, kernel_w
+from .kernels import SUPPORT
+from .rates import extrapolated_pressure
 
 
 @nb.njit(parallel=True, cache=True)
@@ -25,33 +24,9 @@ def probe_pressure(f, w, ik, cell_start, grid, c, kernel, px, py, pax, pay, out)
     """``out[k]``: the interpolated pressure at point (px[k], py[k]) of a wall whose
     acceleration there is (pax[k], pay[k])."""
     kernel = nb.literally(kernel)
-    x = f[X]
-    y = f[Y]
-    rho = f[RHO]
-    m = f[M]
-    kind = ik[KIND]
-    p = w[P]
     inv_h = 1.0 / c.h
     supp2 = (SUPPORT * c.h) ** 2
     for k in nb.prange(px.size):
-        xk = px[k]
-        yk = py[k]
-        bx = c.gx - pax[k]
-        by = c.gy - pay[k]
-        cx, cy = cell_of(xk, yk, grid)
-        sw = 0.0
-        sp = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0, j1 = row_span(cell_start, grid.nx, ry, cx)
-            for j in range(j0, j1):
-                if kind[j] != FLUID:
-                    continue
-                dx = xk - x[j]
-                dy = yk - y[j]
-                r2 = dx * dx + dy * dy
-                if r2 >= supp2:
-                    continue
-                wv = kernel_w(kernel, math.sqrt(r2), inv_h) * m[j] / rho[j]
-                sw += wv
-                sp += (p[j] + rho[j] * (bx * dx + by * dy)) * wv
+        sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px[k],
+                                       py[k], c.gx - pax[k], c.gy - pay[k], True)
         out[k] = sp / sw if sw > 0.0 else math.nan

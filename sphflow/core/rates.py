@@ -104,43 +104,55 @@ def fluid_pressure(f, w, ik, c):
             w[TR, i] = 0.0
 
 
+@nb.njit(inline="always", cache=True)
+def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, yi, bx, by,
+                          volume):
+    """The sums of the Adami et al. (2012) extrapolation to the point (xi, yi) from the fluid
+    within the support: (sum_f W', sum_f [p_f + rho_f b . (x - x_f)] W'), with b the body
+    force per mass there and W' = W, or W m_f / rho_f with ``volume`` (a constant)."""
+    x = f[X]
+    y = f[Y]
+    rho = f[RHO]
+    kind = ik[KIND]
+    p = w[P]
+    cx, cy = cell_of(xi, yi, grid)
+    sw = 0.0
+    sp = 0.0
+    for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
+        j0, j1 = row_span(cell_start, grid.nx, ry, cx)
+        for j in range(j0, j1):
+            if kind[j] != FLUID:
+                continue
+            dx = xi - x[j]
+            dy = yi - y[j]
+            r2 = dx * dx + dy * dy
+            if r2 >= supp2:
+                continue
+            wij = kernel_w(kernel, math.sqrt(r2), inv_h)
+            if volume:
+                wij *= f[M, j] / rho[j]
+            sw += wij
+            sp += (p[j] + rho[j] * (bx * dx + by * dy)) * wij
+    return sw, sp
+
+
 @nb.njit(parallel=True, cache=True)
 def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
     """Adami et al. (2012) pressure of every wall and body particle from its fluid neighbours."""
     kernel = nb.literally(kernel)
     x = f[X]
     y = f[Y]
-    rho = f[RHO]
     kind = ik[KIND]
     p = w[P]
-    ncx = grid.nx
     gx, gy, rho0, b = c.gx, c.gy, c.rho0, c.b
     inv_h = 1.0 / c.h
     supp2 = (SUPPORT * c.h) ** 2
     for i in nb.prange(x.size):
         if kind[i] == FLUID:
             continue
-        xi = x[i]
-        yi = y[i]
         # gravity minus the wall particle's own acceleration (Adami et al. 2012, eq. 27)
-        bx = gx - f[AX, i]
-        by = gy - f[AY, i]
-        cx, cy = cell_of(xi, yi, grid)
-        sw = 0.0
-        sp = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0, j1 = row_span(cell_start, ncx, ry, cx)
-            for j in range(j0, j1):
-                if kind[j] != FLUID:
-                    continue
-                dx = xi - x[j]
-                dy = yi - y[j]
-                r2 = dx * dx + dy * dy
-                if r2 >= supp2:
-                    continue
-                wij = kernel_w(kernel, math.sqrt(r2), inv_h)
-                sw += wij
-                sp += (p[j] + rho[j] * (bx * dx + by * dy)) * wij
+        sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, x[i],
+                                       y[i], gx - f[AX, i], gy - f[AY, i], False)
         pw = sp / sw if sw > 0.0 else 0.0
         if pw < 0.0:
             pw = 0.0
