@@ -148,12 +148,26 @@ def write(path, saved):
         os.close(dir_fd)
 
 
+_LAST_READ = {}  # the last checkpoint read: the command line's check serves the job
+
+
 def read(path):
     """The ``Saved`` state in ``path``; CheckpointError (one line) when it is missing, cannot
-    be read, fails its checksum or has another state layout."""
+    be read, fails its checksum or has another state layout. The last file read is kept (by
+    path, size and modification time), so the command line's check and the job read it once."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"no {path.name} in {path.parent}")
+    stat = path.stat()
+    key = (str(path.resolve()), stat.st_size, stat.st_mtime_ns)
+    if key not in _LAST_READ:
+        saved = _read(path)
+        _LAST_READ.clear()
+        _LAST_READ[key] = saved
+    return _LAST_READ[key]
+
+
+def _read(path):
     try:
         with netCDF4.Dataset(path) as ds:
             meta = {k: ds.getncattr(k) for k in ds.ncattrs()}
