@@ -46,7 +46,8 @@ hydra:
       Top-level keys: threads, size, t_end, repeat, resume, output.dt, output.series_stride,
       output.progress, output.checkpoint_minutes, output.surface_dt, output.precision
       (double|single), output.compression (0-9).
-      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|stability|remedies|cfl
+      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|convergence_scale|
+        stability|remedies|cfl
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
       solver.c0, solver.alpha, solver.delta, solver.tensile, solver.shifting,
       solver.shifting_speed (local|max), solver.rho0,

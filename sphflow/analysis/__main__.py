@@ -5,6 +5,7 @@ written into the first one.
   velocity   velocity.png                              (wedge runs; one panel per deadrise)
   particles  particles.png  [--time 0.03]              (one run or the first job)
   error      error_vs_time.png, error_vs_time.csv  [--error error_velocity_rms]
+                                                       [--peer CSV: another code's points]
   front      front.png                                 (dam-break runs)
   report     runs.csv, runs.md                         (every job: keys, status, errors, timings)
   stability  stability.png, stability.csv             (deadrise x v0 x CFL sweeps)
@@ -49,9 +50,12 @@ def _markdown(df):
     return "\n".join(lines) + "\n"
 
 
-def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif", fps=10):
+def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif", fps=10,
+            peer=None):
     """Make the ``kind`` outputs for the runs in ``directories`` (runs or sweeps) into the
-    first directory; returns (paths written, table of the jobs that did not complete)."""
+    first directory; returns (paths written, table of the jobs that did not complete).
+    ``peer`` (error): a table of another code's points drawn beside sphflow's
+    (``figures.error_vs_time``)."""
     import pandas as pd
 
     dirs = [Path(d) for d in ([directories] if isinstance(directories, (str, Path))
@@ -79,8 +83,13 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif",
         particles_figure(done[0], time, d / "particles.png")
         written.append(d / "particles.png")
     elif kind == "error":
-        _, order = error_vs_time(table, error, out=d / "error_vs_time.png")
-        cols = [c for c in ("job", "n_particles", "dx", "wall_time_s", error) if c in table]
+        _, order = error_vs_time(table, error, out=d / "error_vs_time.png", peer=peer)
+        cols = [c for c in ("job", "scene", "n_particles", "n_fluid", "dx", "steps",
+                            "wall_time_s", error) if c in table]
+        if isinstance(order, dict):  # several scenes: each row gets its scene's order
+            order = table["scene"].map(order)
+        if error in table:  # and only the rows with the error have one
+            order = pd.Series(order, index=table.index).where(table[error].notna())
         table[cols].assign(order=order).to_csv(d / "error_vs_time.csv", index=False)
         written += [d / "error_vs_time.png", d / "error_vs_time.csv"]
     elif kind == "stability":
@@ -175,6 +184,23 @@ def _spacing(table, d):
     return [d / "spacing.csv", d / "spacing.png", d / "spacing.md"]
 
 
+def _read_peer(path, error):
+    """The peer CSV as a table, or a one-line reason it cannot be used."""
+    import pandas as pd
+
+    from .figures import PEER_COLUMNS
+
+    try:
+        peer = pd.read_csv(path)
+    except (OSError, ValueError) as err:
+        return f"cannot be read ({err})"
+    missing = [c for c in (*PEER_COLUMNS, error) if c not in peer]
+    if missing:
+        return (f"has no column {', '.join(missing)} (it needs {', '.join(PEER_COLUMNS)} and "
+                f"the --error column {error})")
+    return peer
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="sphflow-analyze", description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -184,6 +210,8 @@ def main(argv=None):
     ap.add_argument("--time", type=float, default=0.03,
                     help="particles: snapshot time; pressure: the jets' time, s")
     ap.add_argument("--error", default="error_velocity_rms", help="error: which error_* attribute")
+    ap.add_argument("--peer", metavar="CSV", help="error: another code's points (columns code, "
+                    "wall_time_s and the --error column; n_particles labels them)")
     ap.add_argument("--format", default="gif", choices=("gif", "mp4"), help="movie: file type")
     ap.add_argument("--fps", type=int, default=10, help="movie: frames (snapshots) per second")
     args = ap.parse_args(argv)
@@ -201,9 +229,15 @@ def main(argv=None):
         for path in written:
             print(f"wrote {path}")
         return 0
+    peer = None
+    if args.peer is not None:
+        peer = _read_peer(args.peer, args.error)
+        if isinstance(peer, str):
+            print(f"sphflow-analyze: error: --peer={args.peer!r}: {peer}", file=sys.stderr)
+            return 2
     try:
         written, failed = analyze(args.kind, args.directories, args.time, args.error,
-                                  args.format, args.fps)
+                                  args.format, args.fps, peer)
     except RuntimeError as err:  # a missing writer (mp4 without ffmpeg)
         print(f"sphflow-analyze: error: --format={args.format}: {err}", file=sys.stderr)
         return 2

@@ -220,28 +220,61 @@ def particles_figure(run_dir, t=0.03, out=None, window=None):
 
 
 # -- work-precision -------------------------------------------------------------------------
-def error_vs_time(table, error="error_velocity_rms", x="wall_time_s", out=None):
+PEER_COLUMNS = ("code", "wall_time_s")  # a peer CSV's columns, besides the error's
+
+
+def error_vs_time(table, error="error_velocity_rms", x="wall_time_s", out=None, peer=None):
     """Error against wall time (log-log) of a sweep, with the observed convergence order in dx
-    when dx varies. Returns (figure, order or None)."""
+    when dx varies; a sweep over several scenes gets one series and one order per scene.
+    ``peer``: a table of another code's points (columns ``code``, ``x`` and ``error``,
+    optionally ``n_particles`` and ``status``), drawn beside sphflow's, one marker per code,
+    crosses for runs whose status is not ``completed``: the work-precision figure of two
+    codes. Returns (figure, order): the order a float (None where dx does not vary), or with
+    several scenes a dict of them by scene."""
     ok = table[(table["status"] == "completed") & table[error].notna()] if error in table \
         else table.iloc[0:0]
     fig, ax = plt.subplots(figsize=(6, 4.4))
-    order = None
-    if len(ok):
-        ax.loglog(ok[x], ok[error], "o")
-        # label each point by what the sweep varies: particles, sound speed or CFL
-        key = next((k for k in ("n_particles", "c0", "cfl") if k in ok and ok[k].nunique() > 1),
-                   "n_particles")
-        unit = {"n_particles": " particles", "c0": " m/s", "cfl": ""}[key]
-        for _, r in ok.iterrows():
-            prefix = "CFL " if key == "cfl" else ("c0 = " if key == "c0" else "")
+    scenes = sorted(ok["scene"].dropna().unique()) if "scene" in ok else []
+    groups = [(sc, ok[ok["scene"] == sc]) for sc in scenes] if len(scenes) > 1 else [(None, ok)]
+    orders = {}
+    # label each point by what the sweep varies: particles, sound speed or CFL
+    key = next((k for k in ("n_particles", "c0", "cfl") if k in ok and ok[k].nunique() > 1),
+               "n_particles")
+    unit = {"n_particles": " particles", "c0": " m/s", "cfl": ""}[key]
+    prefix = {"cfl": "CFL ", "c0": "c0 = "}.get(key, "")
+    for scene, grp in groups:
+        if not len(grp):
+            continue
+        orders[scene] = None
+        if grp["dx"].nunique() > 1:
+            orders[scene] = float(np.polyfit(np.log(grp["dx"]), np.log(grp[error]), 1)[0])
+        label = "sphflow" if peer is not None and scene is None else scene
+        if scene is not None and orders[scene] is not None:
+            label = f"{scene} (order {orders[scene]:.2f})"
+        ax.loglog(grp[x], grp[error], "o", label=label)
+        for _, r in grp.drop_duplicates(key).iterrows():  # repeats: one label
             ax.annotate(f"{prefix}{r[key]:g}{unit}", (r[x], r[error]), fontsize=7,
                         textcoords="offset points", xytext=(3, 3))
-        if ok["dx"].nunique() > 1:
-            order = float(np.polyfit(np.log(ok["dx"]), np.log(ok[error]), 1)[0])
-            ax.set_title(f"{error} against run time (observed order in dx: {order:.2f})")
-        else:
-            ax.set_title(f"{error} against run time")
+    order = orders.get(None) if len(groups) == 1 else orders
+    if len(groups) == 1 and order is not None:
+        ax.set_title(f"{error} against run time (observed order in dx: {order:.2f})")
+    else:
+        ax.set_title(f"{error} against run time")
+    if len(groups) > 1 and peer is None:
+        ax.legend(fontsize=8)
+    if peer is not None:
+        for (code, grp), marker in zip(peer.groupby("code", sort=True), "s^vD"):
+            done = grp["status"] == "completed" if "status" in grp else grp[x].notna()
+            (line,) = ax.loglog(grp[x][done], grp[error][done], marker, mfc="none",
+                                label=str(code))
+            if (~done).any():  # runs that stopped early: scored to where they stopped
+                ax.loglog(grp[x][~done], grp[error][~done], "x", color=line.get_color(),
+                          label=f"{code}, did not complete (scored to where it stopped)")
+            if "n_particles" in grp:
+                for _, r in grp.drop_duplicates("n_particles").iterrows():
+                    ax.annotate(f"{r['n_particles']:g}", (r[x], r[error]), fontsize=7,
+                                textcoords="offset points", xytext=(3, -9))
+        ax.legend(fontsize=8)
     ax.set_xlabel("wall time of the time loop (s)" if x == "wall_time_s" else x)
     ax.set_ylabel(error)
     ax.grid(alpha=0.3, which="both")

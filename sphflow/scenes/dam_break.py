@@ -73,20 +73,29 @@ class DamBreak(TankScene):
 
     def front_errors(self, series, dx, t_max_nondim=2.5):
         """``score`` from the series and the spacing alone."""
-        tt, zz = self.front(series, dx)
-        out = {}
-        for tag, ref in (("ko", "dambreak_koshizuka_oka_1996_front"),
-                         ("mm", "dambreak_martin_moyce_1952_a1p125in_front")):
-            data = load_reference(ref)
-            sel = (data["T"] <= min(t_max_nondim, tt[-1]) + 1e-12)
-            if not sel.any():
-                continue
-            z_sph = np.interp(data["T"][sel], tt, zz)
-            rel = z_sph / data["Z"][sel] - 1.0
-            suffix = "" if tag == "ko" else "_mm"
-            out["error_front_rms" + suffix] = float(np.sqrt(np.mean(rel * rel)))
-            out["error_front_max" + suffix] = float(np.max(np.abs(rel)))
-        return out
+        return front_errors(*self.front(series, dx), t_max_nondim)
+
+
+def front_errors(T, Z, t_max_nondim=2.5):
+    """Relative RMS and max error of a surge-front history Z(T) (Z = x_front / L,
+    T = t sqrt(2 g / L)) against Koshizuka & Oka (``error_front_rms``, ``error_front_max``) and
+    Martin & Moyce (suffixed ``_mm``), at the data's times up to ``t_max_nondim`` (and the
+    history's end). Any code's history can be scored so (``analysis/peer_compare.py`` scores
+    PySPH's with it)."""
+    tt, zz = np.asarray(T, dtype=float), np.asarray(Z, dtype=float)
+    out = {}
+    for tag, ref in (("ko", "dambreak_koshizuka_oka_1996_front"),
+                     ("mm", "dambreak_martin_moyce_1952_a1p125in_front")):
+        data = load_reference(ref)
+        sel = (data["T"] <= min(t_max_nondim, tt[-1]) + 1e-12)
+        if not sel.any():
+            continue
+        z_sph = np.interp(data["T"][sel], tt, zz)
+        rel = z_sph / data["Z"][sel] - 1.0
+        suffix = "" if tag == "ko" else "_mm"
+        out["error_front_rms" + suffix] = float(np.sqrt(np.mean(rel * rel)))
+        out["error_front_max" + suffix] = float(np.max(np.abs(rel)))
+    return out
 
 
 BUCHNER = "dambreak_buchner2002_P1_pressure"

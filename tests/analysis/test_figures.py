@@ -80,3 +80,54 @@ def test_analyze_bench_refuses_a_folder_without_bench_tables(tmp_path, capsys):
     assert analyze_main(["bench", str(tmp_path)]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "sphflow-bench" in err
+
+
+def _error_table():
+    return pd.DataFrame([{"job": str(k), "status": "completed", "n_particles": n, "dx": dx,
+                          "wall_time_s": t, "error_front_rms": e}
+                         for k, (n, dx, t, e) in enumerate(((1_000, 0.004, 1.0, 0.08),
+                                                            (4_000, 0.002, 8.0, 0.04)))])
+
+
+def test_error_figure_draws_the_peer_points_beside_sphflows():
+    from sphflow.analysis.figures import error_vs_time
+
+    peer = pd.DataFrame({"code": ["PySPH"] * 2, "n_particles": [1_200, 4_500],
+                         "wall_time_s": [5.0, 40.0], "error_front_rms": [0.09, 0.05]})
+    fig, order = error_vs_time(_error_table(), "error_front_rms", peer=peer)
+    ax = fig.axes[0]
+    assert [line.get_label() for line in ax.get_lines()] == ["sphflow", "PySPH"]
+    assert list(ax.get_lines()[1].get_xdata()) == [5.0, 40.0]
+    assert abs(order - 1.0) < 1e-12  # the order is sphflow's alone: halving dx halved the error
+
+
+def test_error_figure_marks_the_peer_runs_that_did_not_complete():
+    from sphflow.analysis.figures import error_vs_time
+
+    peer = pd.DataFrame({"code": ["PySPH"] * 3, "n_particles": [1_200, 4_500, 4_500],
+                         "status": ["completed", "failed (signal 11)", "failed (signal 11)"],
+                         "wall_time_s": [5.0, 40.0, 41.0], "error_front_rms": [0.09, 0.05, 0.05]})
+    ax = error_vs_time(_error_table(), "error_front_rms", peer=peer)[0].axes[0]
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    assert list(lines["PySPH"].get_xdata()) == [5.0]
+    crosses = [v for k, v in lines.items() if "did not complete" in k]
+    assert len(crosses) == 1 and list(crosses[0].get_xdata()) == [40.0, 41.0]
+    assert len(ax.texts) == 2 + 2  # sphflow's two sizes; the peer's two sizes, once each
+
+
+def test_analyze_refuses_a_peer_csv_without_the_error_column(tmp_path, capsys):
+    (tmp_path / "peer.csv").write_text("code,wall_time_s\nPySPH,3.0\n")
+    assert analyze_main(["error", str(tmp_path), "--error", "error_front_rms",
+                         "--peer", str(tmp_path / "peer.csv")]) == 2
+    err = capsys.readouterr().err
+    assert "--peer=" in err and "error_front_rms" in err and len(err.strip().splitlines()) == 1
+
+
+def test_error_figure_fits_one_order_per_scene():
+    from sphflow.analysis.figures import error_vs_time
+
+    a = _error_table().assign(scene="wedge")
+    b = _error_table().assign(scene="wedge_yettou", error_front_rms=[0.08, 0.02])
+    fig, order = error_vs_time(pd.concat([a, b], ignore_index=True), "error_front_rms")
+    assert abs(order["wedge"] - 1.0) < 1e-12 and abs(order["wedge_yettou"] - 2.0) < 1e-12
+    assert len(fig.axes[0].get_lines()) == 2

@@ -64,3 +64,15 @@ def test_buchner_scores_a_history_against_the_data():
     assert out["error_gauge_rms"] < 0.01 and out["error_gauge_plateau"] < 0.01
     assert out["error_gauge_plateau_P1_low"] == pytest.approx(0.1, rel=0.02)
     assert out["error_gauge_arrival"] < 0.02
+
+
+def test_front_errors_of_any_history_are_relative_to_the_data():
+    from sphflow.scenes.dam_break import front_errors
+
+    ko = load_reference("dambreak_koshizuka_oka_1996_front")
+    errors = front_errors(ko["T"], 1.1 * ko["Z"])  # 10% ahead everywhere
+    assert abs(errors["error_front_rms"] - 0.1) < 1e-12
+    assert abs(errors["error_front_max"] - 0.1) < 1e-12
+    assert "error_front_rms_mm" in errors
+    short = front_errors(ko["T"], 1.1 * ko["Z"], t_max_nondim=0.0)  # only T = 0 is scored
+    assert abs(short["error_front_rms"] - 0.1) < 1e-12
