@@ -114,7 +114,8 @@ class SnapshotWriter(Callback):
 class SurfaceRecorder(Callback):
     """The pressure along a body's surface in ``surface.nc``, at the first step at or after
     every ``interval`` of physical time (the steps are not shortened for it): the scene's
-    stations, read like gauges (``core.probe``; a dry station reads 0)."""
+    stations, read like gauges (``core.probe``; a dry station reads 0). ``seconds``: the wall
+    time spent reading and writing them (``time_surface_s``)."""
 
     output = True
 
@@ -125,6 +126,7 @@ class SurfaceRecorder(Callback):
         self.schedule = TimeInterval(interval, land=False)
         self.surface_level = surface_level  # y of the calm surface, m
         self.records = 0
+        self.seconds = 0.0
 
     def read(self, state):
         x, y, _, _, ax, ay = self.scene.side_points(self.s, self.side, state.body)
@@ -136,14 +138,17 @@ class SurfaceRecorder(Callback):
         self.read(sim.state)
 
     def __call__(self, sim):
+        t0 = time.perf_counter()
         self.writer.write(sim.clock.t, self.read(sim.state))
         self.records += 1
+        self.seconds += time.perf_counter() - t0
 
     def carried(self, sim):
-        return {"next": self.schedule.next, "records": self.records}
+        return {"next": self.schedule.next, "records": self.records, "seconds": self.seconds}
 
     def carry(self, values):
         self.schedule.next, self.records = values["next"], values["records"]
+        self.seconds = values.get("seconds", 0.0)  # checkpoints before 2026-12-15 lack it
 
 
 def compressibility_error(series, rho0):
@@ -168,7 +173,7 @@ class RunRecord(Callback):
     schedule = None  # finalize only
 
     def __init__(self, attrs, files, series, snapshots, guard, scene, guard_settings,
-                 compile_time, checkpoint=None, surface=None):
+                 compile_time, checkpoint=None, surface=None, surface_recorder=None):
         self.attrs = attrs
         self.files = files
         self.series = series
@@ -179,6 +184,7 @@ class RunRecord(Callback):
         self.compile_time = compile_time
         self.checkpoint = checkpoint
         self.surface = surface  # the SurfaceWriter of a scene with a body
+        self.surface_recorder = surface_recorder  # and its SurfaceRecorder
         self.final = dict(attrs)
         self.previous = []  # the segments before this one
         self.previous_loop = 0.0
@@ -237,6 +243,8 @@ class RunRecord(Callback):
             "numba_threading_layer": numba.threading_layer(),
             **{f"time_{k}_s": v for k, v in st.timers.items()},
             "time_output_s": self.snapshots.seconds,
+            **({"time_surface_s": self.surface_recorder.seconds}
+               if self.surface_recorder is not None else {}),
             "segments": json.dumps(segments),
             **({"time_checkpoint_s": self.checkpoint.seconds,
                 "checkpoints_written": self.checkpoint.written} if self.checkpoint else {}),

@@ -173,7 +173,7 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None
         callbacks.append(EnergyGuard(spec.guard["energy_growth"], spec.series_stride))
     callbacks += [series, snapshots]
     files = [particles_file, series_file]
-    surface_file = None
+    surface_file = surface_recorder = None
     if plan.surface_dt is not None:
         stations = scene.surface_stations(plan.dx)
         surface_file = SurfaceWriter(
@@ -181,17 +181,18 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None
             {**attrs, **scene.surface_attrs(), "surface_dt": plan.surface_dt},
             append=carried and carried["SurfaceRecorder"]["records"])
         files.append(surface_file)
-        callbacks.append(SurfaceRecorder(surface_file, scene, stations, plan.surface_dt,
-                                         scene.surface(plan.dx)))
+        surface_recorder = SurfaceRecorder(surface_file, scene, stations, plan.surface_dt,
+                                           scene.surface(plan.dx))
+        callbacks.append(surface_recorder)
     checkpoint = None
     if spec.checkpoint_minutes > 0:
         checkpoint = Checkpoint(out_dir / FILE, spec.checkpoint_minutes, spec.config_yaml,
-                                flush=[series_file])
+                                flush=[series_file] + ([surface_file] if surface_file else []))
         callbacks.append(checkpoint)
     if spec.progress != "off":
         callbacks.append(Progress(spec.progress, plan.t_end))
     record = RunRecord(attrs, files, series, snapshots, guard, scene, spec.guard, compile_s,
-                       checkpoint, surface_file)
+                       checkpoint, surface_file, surface_recorder)
     return Simulation(stepper, plan.t_end, plan.dx, [*callbacks, record]), record
 
 

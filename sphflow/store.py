@@ -288,15 +288,22 @@ class SurfaceWriter:
     """Appends records of the pressure along a body's surface to ``surface.nc``: dims
     ``time`` (unlimited) and ``station``; ``s`` (m from the keel along the side) and ``side``
     (-1 left, +1 right) over station; ``p`` (Pa), ``x``, ``y`` (m) and ``z`` (m above the calm
-    surface) over (time, station). With ``append``, continues the file (cut to ``append``)."""
+    surface) over (time, station). With ``append``, continues the file (cut to ``append``).
+    Records are buffered and written ``flush_every`` records or ``flush_seconds`` of wall time
+    at a time (one slab and one sync, not one per record: a sync costs about a millisecond),
+    and by ``flush``, ``columns`` and ``close``."""
 
     VARS = {"p": ("Pa", "fluid pressure at the station"),
             "x": ("m", "horizontal position of the station"),
             "y": ("m", "vertical position of the station"),
             "z": ("m", "height of the station above the calm water surface")}
 
-    def __init__(self, path, s, side, attrs, append=None):
+    def __init__(self, path, s, side, attrs, append=None, flush_every=200, flush_seconds=5.0):
         self.path = Path(path)
+        self.flush_every = flush_every
+        self.flush_seconds = flush_seconds
+        self.buffer = []  # (t, values) not yet in the file
+        self.last_flush = time.perf_counter()
         if append is not None:
             keep_records(self.path, "time", append)
             self.ds = netCDF4.Dataset(self.path, "a")
@@ -324,24 +331,41 @@ class SurfaceWriter:
 
     def columns(self):
         """Every record so far: time, s, side and the (time, station) variables, as arrays."""
-        _nc_call(self.path, self.ds.sync)
+        self.flush()
         return {name: np.asarray(self.ds[name][:]) for name in ("time", "s", "side", *self.VARS)}
 
     def write(self, t, values):
-        _ensure_room(self.path, 8 * (len(self.VARS) + 1) * self.ds.dimensions["station"].size)
-        k = self.count
-        self.ds["time"][k] = t
-        for name in self.VARS:
-            self.ds[name][k, :] = values[name]
+        """Add one record (copies of ``values``' arrays)."""
+        self.buffer.append((t, {name: np.array(values[name], dtype=float)
+                                for name in self.VARS}))
+        if (len(self.buffer) >= self.flush_every
+                or time.perf_counter() - self.last_flush > self.flush_seconds):
+            self.flush()
+
+    def flush(self):
+        """Write the buffered records and sync the file."""
+        n = len(self.buffer)
+        if n:
+            stations = self.ds.dimensions["station"].size
+            _ensure_room(self.path, 8 * (len(self.VARS) + 1) * stations * n)
+            rows = slice(self.count, self.count + n)
+            self.ds["time"][rows] = np.array([t for t, _ in self.buffer])
+            for name in self.VARS:
+                self.ds[name][rows, :] = np.stack([v[name] for _, v in self.buffer])
+            self.count += n
+            self.buffer.clear()
         _nc_call(self.path, self.ds.sync)
-        self.count += 1
+        self.last_flush = time.perf_counter()
 
     def set_attrs(self, attrs):
         self.ds.setncatts(_clean_attrs(attrs))
 
     def close(self):
         if self.ds.isopen():
-            _nc_call(self.path, self.ds.close)
+            try:
+                self.flush()
+            finally:
+                _nc_call(self.path, self.ds.close)
 
 
 def open_surface(run_dir, chunks=None):

@@ -85,6 +85,7 @@ def test_gauges_and_the_surface_file_are_bitwise_the_same_on_1_and_2_threads(tmp
                 xr.open_dataset(out / "surface.nc") as f:
             data.append((s.gauge_p.values.copy(), f.p.values.copy(), f.z.values.copy()))
             assert f.sizes["time"] >= 15 and f.attrs["deadrise"] == 20.0
+            assert 0.0 < s.attrs["time_surface_s"] < s.attrs["wall_time_s"]
             assert np.abs(np.diff(f.s.values[f.side.values > 0])).max() <= f.attrs["dx"]
     for a, b in zip(*data):
         np.testing.assert_array_equal(a, b)

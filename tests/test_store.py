@@ -142,3 +142,22 @@ def test_bad_output_precision_or_compression_names_the_key(override, key):
     with pytest.raises(ConfigError) as err:
         run_spec(["scene=dam_break", override])
     assert err.value.key == key
+
+
+def test_surface_writer_buffers_records_and_writes_them_all(tmp_path):
+    s = np.array([0.1, 0.2, 0.3])
+    side = np.array([-1, 1, 1])
+    w = store.SurfaceWriter(tmp_path / "surface.nc", s, side, {"v0": 5.0}, flush_every=3,
+                            flush_seconds=1e9)
+    for k in range(4):
+        w.write(1e-3 * k, {name: np.full(3, float(k)) for name in store.SurfaceWriter.VARS})
+    assert w.count == 3 and len(w.buffer) == 1  # the fourth is still in memory
+    with xr.open_dataset(tmp_path / "surface.nc") as ds:  # another reader sees what is synced
+        assert ds.sizes["time"] == 3
+    cols = w.columns()  # flushes
+    assert list(cols["time"]) == [0.0, 1e-3, 2e-3, 3e-3]
+    assert cols["p"].shape == (4, 3) and list(cols["p"][:, 1]) == [0.0, 1.0, 2.0, 3.0]
+    w.write(4e-3, {name: np.full(3, 4.0) for name in store.SurfaceWriter.VARS})
+    w.close()  # writes what is left
+    with xr.open_dataset(tmp_path / "surface.nc") as ds:
+        assert ds.sizes["time"] == 5 and float(ds.z[4, 2]) == 4.0
