@@ -71,6 +71,16 @@ def scene(name, *overrides):
     return make_scene(spec.scene_target, spec.scene_params)
 
 
+def completed_run(out_dir, *overrides):
+    """Run the command-line ``overrides`` (progress off) into ``out_dir``, assert that the run
+    completed, and return ``out_dir``: the body of the module fixtures that share one run."""
+    from sphflow.config import run_spec
+    from sphflow.run import run
+
+    assert run(run_spec([*overrides, "output.progress=off"]), out_dir).status == "completed"
+    return out_dir
+
+
 def stepper_for(*overrides):
     """The compiled stepper a run of these command-line overrides would use (built, not
     prepared)."""

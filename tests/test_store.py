@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from sphflow.run import run
+from tests.helpers import completed_run
 from sphflow import store
 from sphflow.core.fields import FLUID
 from sphflow.store import PARTICLE_VARS, SERIES_VARS, OutputFull, ParticleWriter, SeriesWriter
@@ -17,13 +17,8 @@ REQUIRED_ATTRS = ("sphflow_version", "numba_version", "scene", "threads", "size"
 
 @pytest.fixture(scope="module")
 def run_dir(tmp_path_factory):
-    from sphflow.config import run_spec
-
-    out = tmp_path_factory.mktemp("run")
-    spec = run_spec(["scene=dam_break", "size=tiny", "t_end=0.025", "output.dt=0.01",
-                     "output.progress=off"])
-    assert run(spec, out).status == "completed"
-    return out
+    return completed_run(tmp_path_factory.mktemp("run"), "scene=dam_break", "size=tiny",
+                         "t_end=0.025", "output.dt=0.01")
 
 
 def test_particles_nc_has_the_contract_variables(run_dir):

@@ -9,16 +9,14 @@ from sphflow.analysis import pressure
 from sphflow.analysis.__main__ import main as analyze_main
 from sphflow.config import run_spec
 from sphflow.run import run
+from tests.helpers import completed_run
 
 
 @pytest.fixture(scope="module")
 def wedge_run(tmp_path_factory):
     """A tiny free-fall wedge to 30 ms with snapshots every 10 ms."""
-    d = tmp_path_factory.mktemp("wedge")
-    spec = run_spec(["scene=wedge", "size=tiny", "t_end=0.03", "output.dt=0.01",
-                     "output.progress=off"])
-    assert run(spec, d).status == "completed"
-    return d
+    return completed_run(tmp_path_factory.mktemp("wedge"), "scene=wedge", "size=tiny",
+                         "t_end=0.03", "output.dt=0.01")
 
 
 def test_jets_are_the_fluid_above_the_calm_surface_beyond_the_chines(wedge_run, tmp_path):

@@ -9,6 +9,7 @@ from sphflow.config import run_spec
 from sphflow.core.eos import tait_b
 from sphflow.core.fields import BODY, FLUID
 from sphflow.run import run
+from tests.helpers import completed_run
 from tests.helpers import scene as make_scene
 
 
@@ -37,10 +38,8 @@ def test_wedge_particles_line_the_inside_of_the_triangle():
 
 @pytest.fixture(scope="module")
 def free_fall(tmp_path_factory):
-    out = tmp_path_factory.mktemp("wedge")
-    spec = run_spec(["scene=wedge", "size=small", "output.progress=off", "t_end=0.03"])
-    assert run(spec, out).status == "completed"
-    return out
+    return completed_run(tmp_path_factory.mktemp("wedge"), "scene=wedge", "size=small",
+                         "t_end=0.03")
 
 
 @pytest.mark.slow
