@@ -193,6 +193,23 @@ class ParticleWriter:
             _nc_call(self.path, self.ds.close)
 
 
+class FlushPolicy:
+    """When a buffering writer writes what it holds: at ``every`` records, or once
+    ``seconds`` of wall time have passed since it last did (``SeriesWriter``,
+    ``SurfaceWriter``)."""
+
+    def __init__(self, every, seconds):
+        self.every = every
+        self.seconds = seconds
+        self.last = time.perf_counter()
+
+    def due(self, held):
+        return held >= self.every or time.perf_counter() - self.last > self.seconds
+
+    def flushed(self):
+        self.last = time.perf_counter()
+
+
 class SeriesWriter:
     """Buffers per-step samples and appends them to ``series.nc`` every ``flush_every`` samples
     or ``flush_seconds`` of wall time. ``variables``: name -> (units, long_name) over ``t``, or
@@ -209,9 +226,7 @@ class SeriesWriter:
         self.blank = {name: np.full(len(self.coords[meta[2]]), np.nan) if len(meta) > 2
                       else np.nan for name, meta in self.vars.items()}
         self.buffer = {name: [] for name in ("t", "step", *self.vars)}
-        self.flush_every = flush_every
-        self.flush_seconds = flush_seconds
-        self.last_flush = time.perf_counter()
+        self.policy = FlushPolicy(flush_every, flush_seconds)
         if append is not None:
             keep_records(self.path, "t", append)
             self.ds = netCDF4.Dataset(self.path, "a")
@@ -249,8 +264,7 @@ class SeriesWriter:
     def append(self, sample):
         for name, values in self.buffer.items():
             values.append(sample.get(name, self.blank.get(name, np.nan)))
-        n = len(self.buffer["t"])
-        if n >= self.flush_every or time.perf_counter() - self.last_flush > self.flush_seconds:
+        if self.policy.due(len(self.buffer["t"])):
             self.flush()
 
     def flush(self):
@@ -263,7 +277,7 @@ class SeriesWriter:
                 values.clear()
             self.written += n
         _nc_call(self.path, self.ds.sync)
-        self.last_flush = time.perf_counter()
+        self.policy.flushed()
 
     def columns(self):
         """All samples so far (written and buffered) as numpy arrays."""
@@ -300,10 +314,8 @@ class SurfaceWriter:
 
     def __init__(self, path, s, side, attrs, append=None, flush_every=200, flush_seconds=5.0):
         self.path = Path(path)
-        self.flush_every = flush_every
-        self.flush_seconds = flush_seconds
+        self.policy = FlushPolicy(flush_every, flush_seconds)
         self.buffer = []  # (t, values) not yet in the file
-        self.last_flush = time.perf_counter()
         if append is not None:
             keep_records(self.path, "time", append)
             self.ds = netCDF4.Dataset(self.path, "a")
@@ -338,8 +350,7 @@ class SurfaceWriter:
         """Add one record (copies of ``values``' arrays)."""
         self.buffer.append((t, {name: np.array(values[name], dtype=float)
                                 for name in self.VARS}))
-        if (len(self.buffer) >= self.flush_every
-                or time.perf_counter() - self.last_flush > self.flush_seconds):
+        if self.policy.due(len(self.buffer)):
             self.flush()
 
     def flush(self):
@@ -355,7 +366,7 @@ class SurfaceWriter:
             self.count += n
             self.buffer.clear()
         _nc_call(self.path, self.ds.sync)
-        self.last_flush = time.perf_counter()
+        self.policy.flushed()
 
     def set_attrs(self, attrs):
         self.ds.setncatts(_clean_attrs(attrs))
