@@ -28,9 +28,10 @@ from sphflow.store import open_series
 PHASES = ("rates", "neighbours", "integration", "body", "output")
 
 
-def _attr(run_dir, name):
+def _phase_seconds(run_dir):
+    """The run's ``time_<phase>_s`` of every phase (NaN where it has none)."""
     with open_series(run_dir) as s:
-        return float(s.attrs.get(name, np.nan))
+        return {phase: float(s.attrs.get(f"time_{phase}_s", np.nan)) for phase in PHASES}
 
 
 def velocity_after_contact(run_dir):
@@ -46,10 +47,10 @@ def scale_table(table):
     ok = table[table["status"] == "completed"].copy()
     per = 1e6 / (ok["steps"] * ok["n_fluid"])
     ok["us_per_fluid_step"] = ok["wall_time_s"] * per
+    seconds = pd.DataFrame([_phase_seconds(p) for p in ok["path"]], index=ok.index)
     phases = 0.0
     for phase in PHASES:
-        seconds = [_attr(p, f"time_{phase}_s") for p in ok["path"]]
-        ok[f"us_{phase}"] = pd.Series(seconds, index=ok.index) * per
+        ok[f"us_{phase}"] = seconds[phase] * per
         phases = phases + ok[f"us_{phase}"].fillna(0.0)
     ok["us_other"] = ok["us_per_fluid_step"] - phases  # the callbacks and the loop itself
     out = []

@@ -400,7 +400,7 @@ def validate(cfg) -> RunSpec:
 RESUMABLE_KEYS = ("threads", "t_end", "repeat", "resume", "output.progress",
                   "output.checkpoint_minutes")
 # keys added since checkpoints began, each with the value that gives the runs made before it:
-# a checkpoint whose config lacks one is read as having that value (preflight.resume_conflict)
+# a checkpoint whose config lacks one is read as having that value (preflight._physics_values)
 LATER_KEYS = {"solver.shifting": 0.0, "solver.shifting_speed": "local",
               "output.precision": "double", "output.compression": 0}
 
