@@ -60,8 +60,10 @@ class Saved:
         return self.values["clock"]["step"]
 
 
-def capture(sim, config):
-    """The ``Saved`` state of a simulation at the end of its current step."""
+def capture(sim, config, copy=True):
+    """The ``Saved`` state of a simulation at the end of its current step; with
+    ``copy=False`` its arrays are views of the stepper's, for a state written before the next
+    step (a million-particle run then needs no second 112 MB of state to write one)."""
     st = sim.stepper
     body = {}
     if st.body is not None:
@@ -76,7 +78,8 @@ def capture(sim, config):
         "simulation": {"loop_time": sim.loop_time_so_far(), "output_time": sim.output_time},
         "callbacks": {type(cb).__name__: cb.carried(sim) for cb in sim.callbacks},
     }
-    return Saved(st.f[:F_ROWS].copy(), st.w.copy(), st.ik.copy(), body, values, config)
+    keep = np.copy if copy else np.asarray
+    return Saved(keep(st.f[:F_ROWS]), keep(st.w), keep(st.ik), body, values, config)
 
 
 def restore(sim, saved):
@@ -105,7 +108,7 @@ def restore(sim, saved):
 def _digest(f, w, ik, body, values, config):
     h = hashlib.sha256()
     for a in (f, w, ik, *(body[k] for k in sorted(body))):
-        h.update(np.ascontiguousarray(a).tobytes())
+        h.update(np.ascontiguousarray(a))  # the buffer itself: no copy of the state
     h.update(json.dumps(values, sort_keys=True).encode())
     h.update(config.encode())
     return h.hexdigest()
@@ -170,14 +173,15 @@ def read(path):
 def _read(path):
     try:
         with netCDF4.Dataset(path) as ds:
+            ds.set_auto_mask(False)  # plain arrays, read once (no masked copy)
             meta = {k: ds.getncattr(k) for k in ds.ncattrs()}
             if meta.get("state_layout") != LAYOUT:
                 raise CheckpointError(
                     f"{path.name} has state layout {meta.get('state_layout')} (sphflow "
                     f"{meta.get('sphflow_version', '?')}); this sphflow ({__version__}) reads "
                     f"layout {LAYOUT}")
-            f, w, ik = (np.array(ds[name][:]) for name in ("f", "w", "ik"))
-            body = {name: np.array(ds[f"body_{name}"][:]) for name in json.loads(meta["body"])}
+            f, w, ik = (ds[name][:] for name in ("f", "w", "ik"))
+            body = {name: ds[f"body_{name}"][:] for name in json.loads(meta["body"])}
             values = json.loads(meta["values"])
             config = meta["config"]
     except CheckpointError:
@@ -219,7 +223,7 @@ class Checkpoint(Callback):
         t0 = time.perf_counter()
         for writer in self.flush:
             writer.flush()
-        write(self.path, saved or capture(sim, self.config))
+        write(self.path, saved or capture(sim, self.config, copy=False))
         self.written += 1
         self.seconds += time.perf_counter() - t0
 

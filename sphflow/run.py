@@ -210,6 +210,7 @@ def run(spec: RunSpec, out_dir, saved=None) -> Outcome:
              "t_end = %.4g s, %d threads", spec.scene, parts.n, parts.n_fluid, plan.dx,
              plan.params.h, plan.params.c0, plan.t_end, spec.threads)
     stepper, compile_s = make_stepper(plan, parts, body)
+    parts.release_arrays()
     log.info("compiled (or loaded from cache) in %.2f s", compile_s)
     sim, record = simulation(spec, plan, stepper, parts, out_dir,
                              provenance(spec, plan, parts), compile_s, saved)

@@ -144,6 +144,7 @@ class ParticleWriter:
             keep_records(self.path, "time", append)
             self.ds = netCDF4.Dataset(self.path, "a")
             self.set_attrs(attrs)
+            self._no_chunk_cache()
             self.count = append
             self.last_time = float(self.ds["time"][append - 1]) if append else None
             return
@@ -171,8 +172,16 @@ class ParticleWriter:
             var.long_name = long_name
         self.set_attrs(attrs)
         self.ds.sync()
+        self._no_chunk_cache()  # once the variables exist in the file: before, it is not kept
         self.count = 0
         self.last_time = None
+
+    def _no_chunk_cache(self):
+        """Each snapshot writes whole chunks (one per field), which HDF5's chunk cache would
+        keep, up to 64 MB a field, until the file closes: 55 MB more per snapshot of a million
+        particles, for nothing, since a chunk is never written twice. The fields bypass it."""
+        for name in PARTICLE_VARS:
+            self.ds[name].set_var_chunk_cache(size=0)
 
     def write(self, t, snap):
         _ensure_room(self.path, (self.bytes * len(PARTICLE_VARS) + 8) *

@@ -70,6 +70,28 @@ def test_a_checkpoint_reads_back_whole_and_refuses_damage_and_other_layouts(tmp_
         checkpoint.read(tmp_path / "nowhere" / checkpoint.FILE)
 
 
+def test_a_capture_to_write_at_once_shares_the_state_and_one_kept_copies_it(tmp_path):
+    from types import SimpleNamespace
+
+    from tests.helpers import cloud
+
+    st = cloud(n_side=6)
+    st.prepare()
+    sim = SimpleNamespace(stepper=st, clock=SimpleNamespace(t=0.0, step=0, dt=0.0),
+                          loop_time_so_far=lambda: 0.0, output_time=0.0, callbacks=[])
+    kept, shared = checkpoint.capture(sim, "c"), checkpoint.capture(sim, "c", copy=False)
+    for name in ("f", "w", "ik"):
+        assert np.shares_memory(getattr(shared, name), getattr(st, name))
+        assert not np.shares_memory(getattr(kept, name), getattr(st, name))
+    checkpoint.write(tmp_path / "a.nc", kept)
+    checkpoint.write(tmp_path / "b.nc", shared)
+    a, b = (checkpoint.read(tmp_path / name) for name in ("a.nc", "b.nc"))
+    assert a.meta["sha256"] == b.meta["sha256"]
+    for name in ("f", "w", "ik"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(st, name)[:getattr(b, name)
+                                                                          .shape[0]])
+
+
 def test_a_completed_run_extended_equals_the_longer_run(tmp_path):
     """The first end time (5 ms) is not a snapshot time, so its last step was shortened to
     land on it: the checkpoint holds the state before that step, which the longer run takes

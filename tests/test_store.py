@@ -71,6 +71,21 @@ def test_writers_leave_readable_files_before_close(tmp_path):
         assert s.sizes["t"] == 3
 
 
+def test_snapshot_fields_bypass_the_chunk_cache_new_and_appended(tmp_path):
+    # a chunk is one snapshot of one field, written once: HDF5's cache (64 MB a field by
+    # default) would only hold the last snapshots in memory until the file closes
+    kind = np.zeros(5, dtype=np.int8)
+    path = tmp_path / "particles.nc"
+    for append in (None, 1):
+        pw = ParticleWriter(path, kind, {"status": "running"}, append=append)
+        pw.write(0.1 * pw.count, {name: np.arange(5.0) for name in PARTICLE_VARS})
+        assert all(pw.ds[name].get_var_chunk_cache()[0] == 0 for name in PARTICLE_VARS)
+        pw.close()
+    with xr.open_dataset(path) as ds:
+        assert ds.sizes["time"] == 2
+        np.testing.assert_array_equal(ds["x"].values[1], np.arange(5.0))
+
+
 def test_a_write_that_does_not_fit_is_refused_and_the_files_stay_readable(tmp_path,
                                                                           monkeypatch):
     kind = np.zeros(50, dtype=np.int8)

@@ -59,13 +59,17 @@ class Particles:
     container: tuple
     info: dict = field(default_factory=dict)
 
-    @property
-    def n(self):
-        return self.x.size
+    n: int = field(init=False)
+    n_fluid: int = field(init=False)
 
-    @property
-    def n_fluid(self):
-        return int(np.count_nonzero(self.kind == FLUID))
+    def __post_init__(self):
+        self.n = self.x.size
+        self.n_fluid = int(np.count_nonzero(self.kind == FLUID))
+
+    def release_arrays(self):
+        """Drop the arrays, keeping the counts, box, container and info: once a stepper holds
+        its own copy, a run needs no second one (49 bytes a particle)."""
+        self.x = self.y = self.u = self.v = self.rho = self.m = self.kind = None
 
 
 def wall_layers(h_dx):

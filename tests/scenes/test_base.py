@@ -34,6 +34,9 @@ def test_particle_count_is_within_two_percent(name, target):
     assert 0 < parts.n_fluid < parts.n
     assert np.any(parts.kind == WALL)
     assert (body is None) == (not name.startswith("wedge"))  # only the wedges have a body
+    n, n_fluid = parts.n, parts.n_fluid
+    parts.release_arrays()  # what a run does once its stepper holds a copy
+    assert (parts.x, parts.kind, parts.n, parts.n_fluid) == (None, None, n, n_fluid)
 
 
 @pytest.mark.parametrize("name", scene_names())
