@@ -95,10 +95,8 @@ class Gauges:
     def read(self, state):
         """(pressures, x, y) of every gauge in the current state."""
         x, y, tx, ty, ax, ay = (np.asarray(v, dtype=float) for v in self.locate(state))
-        o, u = self.owner, self.offsets
-        p = state.probe(x[o] + u * tx[o], y[o] + u * ty[o], ax[o].copy(), ay[o].copy())
-        p = np.where(np.isnan(p), 0.0, p)  # a dry point reads the air's gauge pressure
-        return np.bincount(o, weights=p, minlength=len(self.names)) / self.count, x, y
+        # a dry point reads the air's gauge pressure, 0
+        return state.gauges(x, y, tx, ty, ax, ay, self.offsets, self.owner, self.count), x, y
 
     def observer(self):
         def values(state):

@@ -78,10 +78,11 @@ class Guard(Callback):
         state = sim.state
         self.p_max_step = self._scan(sim)
         self.p_max = max(self.p_max, self.p_max_step)
-        for crit, name in NAMES.items():
-            n, i = scans.first_worst(self.counts, self.worst, self.badness, crit)
-            if n:
-                return f"{name}: {n} fluid particles {_when(state)}; worst {state.where(i)}"
+        if self.counts.any():  # one look at the counts; the usual step has no breach
+            for crit, name in NAMES.items():
+                n, i = scans.first_worst(self.counts, self.worst, self.badness, crit)
+                if n:
+                    return f"{name}: {n} fluid particles {_when(state)}; worst {state.where(i)}"
         for check in self.checks:
             found = check(state)
             if found:

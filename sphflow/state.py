@@ -145,6 +145,12 @@ class State:
         none is in the support)."""
         return self._st.probe(px, py, pax, pay)
 
+    def gauges(self, x, y, tx, ty, ax, ay, offsets, owner, count):
+        """The readings of gauges (``core.probe.gauge_pressures``): each the mean pressure at
+        its sample points ``offsets`` along the wall's tangent (tx, ty) from its point (x, y)
+        on a wall accelerating with (ax, ay); a dry point reads 0."""
+        return self._st.gauges(x, y, tx, ty, ax, ay, offsets, owner, count)
+
     def snapshot(self):
         """x, y, u, v, rho, p in the fixed particle order (copies)."""
         return self._st.snapshot()

@@ -38,10 +38,13 @@ def test_wall_gauges_sit_on_the_laid_out_faces_and_off_wall_points_are_refused()
 
 
 class _Probe:
-    """A state whose pressure is 100 y Pa where y < 0.5 and dry above."""
+    """A state whose pressure is 100 y Pa where y < 0.5 and dry above, read as
+    ``State.gauges`` reads (each gauge the mean of its sample points, a dry one 0; the compiled
+    reading is checked against this in tests/core/test_probe.py)."""
 
-    def probe(self, px, py, pax, pay):
-        return np.where(py < 0.5, 100.0 * py, np.nan)
+    def gauges(self, x, y, tx, ty, ax, ay, offsets, owner, count):
+        py = y[owner] + offsets * ty[owner]
+        return np.bincount(owner, weights=np.where(py < 0.5, 100.0 * py, 0.0)) / count
 
 
 def test_a_sensor_averages_its_footprint_and_a_dry_part_reads_zero():

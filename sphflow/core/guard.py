@@ -81,14 +81,12 @@ def inside_wedge(x, y, kind, xk, yk, theta, tanb, height, margin, flags):
     deadrise tan(beta) = tanb and chine height ``height`` above the keel. Returns the count."""
     c = math.cos(theta)
     s = math.sin(theta)
-    n = x.size
-    for i in nb.prange(n):
+    total = 0  # a sum of whole numbers: the same for any split among threads
+    for i in nb.prange(x.size):
         flags[i] = 0
         if kind[i] == FLUID and _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb, height) > margin:
             flags[i] = 1
-    total = 0
-    for i in range(n):
-        total += flags[i]
+            total += 1
     return total
 
 

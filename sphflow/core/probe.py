@@ -30,3 +30,27 @@ def probe_pressure(f, w, ik, cell_start, grid, c, kernel, px, py, pax, pay, out)
         sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px[k],
                                        py[k], c.gx - pax[k], c.gy - pay[k], True)
         out[k] = sp / sw if sw > 0.0 else math.nan
+
+
+@nb.njit(cache=True)
+def gauge_pressures(f, w, ik, cell_start, grid, c, kernel, x, y, tx, ty, ax, ay, offsets, owner,
+                    count, out):
+    """``out[g]``: the reading of gauge g, the mean of the interpolated pressures at its
+    sensor's sample points ``k`` (those with ``owner[k] == g``, ``count[g]`` of them), each
+    ``offsets[k]`` along the wall's unit tangent (tx, ty)[g] from the gauge's point (x, y)[g]
+    on a wall accelerating with (ax, ay)[g]; a dry sample point reads 0. One serial pass over
+    the few sample points: a parallel loop's start would cost more than the sums."""
+    kernel = nb.literally(kernel)
+    inv_h = 1.0 / c.h
+    supp2 = (SUPPORT * c.h) ** 2
+    out[:] = 0.0
+    for k in range(offsets.size):
+        g = owner[k]
+        px = x[g] + offsets[k] * tx[g]
+        py = y[g] + offsets[k] * ty[g]
+        sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px,
+                                       py, c.gx - ax[g], c.gy - ay[g], True)
+        p = sp / sw if sw > 0.0 else math.nan
+        out[g] += 0.0 if math.isnan(p) else p
+    for g in range(out.size):
+        out[g] /= count[g]

@@ -122,6 +122,7 @@ class Stepper:
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._probe = None
+        self._gauges = None
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
         # with shifting: the concentration gradient, div r and the shift of a step, summed and
         # computed at its half step
@@ -305,6 +306,18 @@ class Stepper:
         if self._probe is None:
             self._probe = specialise(probe.probe_pressure, args, ("kernel",))
         self._probe(*args)
+        return out
+
+    def gauges(self, x, y, tx, ty, ax, ay, offsets, owner, count):
+        """``core.probe.gauge_pressures``: the readings of gauges at (x, y) on walls with
+        tangent (tx, ty) and acceleration (ax, ay), sampled at ``offsets`` (owned by gauge
+        ``owner``, ``count`` a gauge); compiled for this stepper at the first call."""
+        out = np.empty(count.size)
+        args = (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
+                self.params.kernel, x, y, tx, ty, ax, ay, offsets, owner, count, out)
+        if self._gauges is None:
+            self._gauges = specialise(probe.gauge_pressures, args, ("kernel",))
+        self._gauges(*args)
         return out
 
     def totals(self, y_ref=0.0):

@@ -211,6 +211,10 @@ class Wedge(TankScene):
         side = np.array([1.0 if self.gauge_specs[k].side == "right" else -1.0 for k in on_body])
         n = len(self.gauge_specs)
 
+        if not on_walls:  # the usual case (the default gauges): nothing to merge
+            return Gauges(self.gauge_specs, lambda state: self.side_points(s, side, state.body),
+                          dx)
+
         def locate(state):
             out = [np.zeros(n) for _ in range(6)]
             for rows, values in ((on_body, self.side_points(s, side, state.body)),

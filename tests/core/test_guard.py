@@ -70,6 +70,23 @@ def test_inside_wedge_counts_fluid_below_the_surface_of_the_triangle():
     assert g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01, flags) < 2
 
 
+def test_inside_wedge_counts_what_it_flags_on_any_number_of_threads():
+    import numba
+
+    rng = np.random.default_rng(3)
+    n = 5000
+    x, y = rng.uniform(-1.0, 1.0, n), rng.uniform(-0.5, 1.5, n)
+    kind = rng.choice(np.array([FLUID, 1, 2], dtype=np.int64), n)
+    counts = []
+    for threads in (1, 2):
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+        flags = np.zeros(n, dtype=np.int8)
+        counts.append(g.inside_wedge(x, y, kind, 0.0, 0.0, 0.1, 1.0, 1.0, 0.01, flags))
+        assert counts[-1] == int(flags.sum()) > 100
+    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
+    assert counts[0] == counts[1]
+
+
 def test_wedge_depths_measure_what_the_inside_check_flags():
     # keel at (0, 0), 45 degrees, chine height 1: depths of points on and around the triangle
     x = np.array([0.0, 0.0, 0.5, 0.0, 0.3])
