@@ -87,9 +87,9 @@ def test_a_capture_to_write_at_once_shares_the_state_and_one_kept_copies_it(tmp_
     checkpoint.write(tmp_path / "b.nc", shared)
     a, b = (checkpoint.read(tmp_path / name) for name in ("a.nc", "b.nc"))
     assert a.meta["sha256"] == b.meta["sha256"]
-    for name in ("f", "w", "ik"):
-        np.testing.assert_array_equal(getattr(b, name), getattr(st, name)[:getattr(b, name)
-                                                                          .shape[0]])
+    np.testing.assert_array_equal(b.f, st.f[:checkpoint.F_ROWS])
+    np.testing.assert_array_equal(b.w, st.w)
+    np.testing.assert_array_equal(b.ik, st.ik)
 
 
 def test_a_completed_run_extended_equals_the_longer_run(tmp_path):

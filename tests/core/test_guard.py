@@ -3,7 +3,7 @@ import math
 import numpy as np
 
 from sphflow.core import guard as g
-from sphflow.core.fields import FLUID, KIND, NF, NI, NW, P, RHO, WALL, X, X0, Y, Y0
+from sphflow.core.fields import BODY, FLUID, KIND, NF, NI, NW, P, RHO, WALL, X, X0, Y, Y0
 
 
 def _arrays(n=600):
@@ -76,7 +76,7 @@ def test_inside_wedge_counts_what_it_flags_on_any_number_of_threads():
     rng = np.random.default_rng(3)
     n = 5000
     x, y = rng.uniform(-1.0, 1.0, n), rng.uniform(-0.5, 1.5, n)
-    kind = rng.choice(np.array([FLUID, 1, 2], dtype=np.int64), n)
+    kind = rng.choice(np.array([FLUID, WALL, BODY], dtype=np.int64), n)
     counts = []
     for threads in (1, 2):
         numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
