@@ -71,11 +71,12 @@ def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, t
             ratio = kernel_w(kernel, r, lc.inv_h) * lc.inv_wdx
             ratio *= ratio
             coef += rsum * ratio * ratio
-    mu = 0.0
-    if vdotr < 0.0:
-        q = vdotr / (r2 + lc.eta2)  # mu_ij / h
-        coef -= lc.visc * q / (0.5 * (rhoi + rhoj))
-        mu = -lc.h * q
+    # mu_ij / h, 0 for a receding pair: computed for every pair, so that no branch on the
+    # sign of v_ij . x_ij (random once the flow moves) is mispredicted; bitwise the branch's
+    # result (a receding pair subtracts 0 from coef, and mu = -0.0 never raises a maximum)
+    q = min(vdotr, 0.0) / (r2 + lc.eta2)
+    coef -= lc.visc * q / (0.5 * (rhoi + rhoj))
+    mu = -lc.h * q
     return fij, vdotr, coef, mu
 
 
