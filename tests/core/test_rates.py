@@ -107,3 +107,30 @@ def test_artificial_stress_is_eps_times_tension_and_zero_on_walls():
     assert tension.any() and (fluid & (st.w[P] > 0.0)).any()
     np.testing.assert_array_equal(st.w[TR][~tension], 0.0)
     np.testing.assert_allclose(st.w[TR][tension], -0.2 * st.w[PR][tension], rtol=1e-15)
+
+
+def test_viscosity_acts_on_approaching_pairs_only():
+    # Monaghan's Pi_ij = -alpha c0 mu_ij / rho_bar, mu_ij = h v_ij . x_ij / (r^2 + 0.01 h^2),
+    # only where v_ij . x_ij < 0; computed without a branch, a receding pair or one at rest
+    # must keep p_i/rho_i^2 + p_j/rho_j^2 exactly and report mu = 0
+    from sphflow.core import rates
+    from sphflow.core.eos import tait_b
+    from sphflow.core.kernels import WENDLAND
+
+    h, c0, alpha = 0.013, 20.0, 0.1
+    c = rates.Constants(h=h, c0=c0, rho0=1000.0, b=tait_b(1000.0, c0), alpha=alpha, delta=0.0,
+                        gx=0.0, gy=0.0, eps=0.0, inv_wdx=0.0)
+    lc = rates.pair_loop(c)
+    dx, dy, rhoi, rhoj, pri, prj = 0.01, 0.004, 1001.0, 999.0, 2.0e-3, 1.5e-3
+    r2 = dx * dx + dy * dy
+    for du, dv in ((-0.3, -0.1), (0.3, 0.1), (0.0, 0.0), (0.1, -0.25)):
+        _, vdotr, coef, mu = rates.pair_terms(WENDLAND, False, r2, dx, dy, du, dv, pri, prj,
+                                              rhoi, rhoj, 0.0, 0.0, lc)
+        assert vdotr == du * dx + dv * dy
+        if vdotr < 0.0:
+            mu_want = -h * vdotr / (r2 + 0.01 * h * h)
+            assert mu == pytest.approx(mu_want, rel=1e-12) and mu > 0.0
+            assert coef == pytest.approx(pri + prj + alpha * c0 * mu_want / (0.5 * (rhoi + rhoj)),
+                                         rel=1e-12)
+        else:
+            assert coef == pri + prj and mu == 0.0
