@@ -121,8 +121,7 @@ class Stepper:
             inv_wdx=self.inv_wdx)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
-        self._probe = None
-        self._gauges = None
+        self._point_passes = {}  # the compiled core.probe passes (_point_pass)
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
         # with shifting: the concentration gradient, div r and the shift of a step, summed and
         # computed at its half step
@@ -297,27 +296,30 @@ class Stepper:
         k[self.ik[PID]] = self.ik[KIND]
         return k
 
+    def _point_pass(self, dispatcher, *points):
+        """Run ``dispatcher`` (a ``core.probe`` pass) over the stepper's arrays
+        (``_wall_args``) and ``points``, its other arguments with the output last; compiled
+        for this stepper at its first call."""
+        args = self._wall_args() + points
+        entry = self._point_passes.get(dispatcher)
+        if entry is None:
+            entry = self._point_passes[dispatcher] = specialise(dispatcher, args, ("kernel",))
+        entry(*args)
+
     def probe(self, px, py, pax, pay):
         """``core.probe.probe_pressure`` at the points (px, py) (walls accelerating with
-        (pax, pay) there); compiled for this stepper at the first call."""
+        (pax, pay) there)."""
         out = np.empty(px.size)
-        args = (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
-                self.params.kernel, px, py, pax, pay, out)
-        if self._probe is None:
-            self._probe = specialise(probe.probe_pressure, args, ("kernel",))
-        self._probe(*args)
+        self._point_pass(probe.probe_pressure, px, py, pax, pay, out)
         return out
 
     def gauges(self, x, y, tx, ty, ax, ay, offsets, owner, count):
         """``core.probe.gauge_pressures``: the readings of gauges at (x, y) on walls with
         tangent (tx, ty) and acceleration (ax, ay), sampled at ``offsets`` (owned by gauge
-        ``owner``, ``count`` a gauge); compiled for this stepper at the first call."""
+        ``owner``, ``count`` a gauge)."""
         out = np.empty(count.size)
-        args = (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
-                self.params.kernel, x, y, tx, ty, ax, ay, offsets, owner, count, out)
-        if self._gauges is None:
-            self._gauges = specialise(probe.gauge_pressures, args, ("kernel",))
-        self._gauges(*args)
+        self._point_pass(probe.gauge_pressures, x, y, tx, ty, ax, ay, offsets, owner, count,
+                         out)
         return out
 
     def totals(self, y_ref=0.0):
