@@ -98,8 +98,8 @@ def run_sphflow(out, k, threads, t_nondim):
     return {"code": "sphflow", "status": a["status"], "k": k, "L_dx": a["column_width"] / a["dx"],
             "n_particles": a["n_particles"], "n_fluid": a["n_fluid"],
             "wall_time_s": a["wall_time_s"], "steps": a["steps"],
-            "force_evaluations": a["force_evaluations"], "t_final_nondim":
-            a["t_final"] * math.sqrt(2.0 * GRAVITY / a["column_width"]),
+            "force_evaluations": a["force_evaluations"],
+            "t_final_nondim": a["t_final"] / scene.time_scale(),
             **{key: v for key, v in a.items() if key.startswith("error_front")},
             "path": str(run_dir)}, history
 
