@@ -24,6 +24,7 @@ MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
 PARALLEL_NAMES = ("gather", "strips", "blocks")
 SHIFTING_SPEEDS = ("local", "max")
+WALL_VISCOSITIES = ("full", "normal")
 PRECISION_NAMES = ("double", "single")  # particles.nc: float64 | float32
 PROGRESS_MODES = ("auto", "bar", "log", "off")
 
@@ -75,6 +76,8 @@ class SolverConf:
     c0_factor: float = MISSING  # c0 = c0_factor * the scene's reference speed
     c0: Optional[float] = MISSING  # m/s; overrides c0_factor when set
     alpha: float = MISSING  # Monaghan artificial viscosity
+    wall_alpha: Optional[float] = MISSING  # the same between fluid and walls/bodies; None: alpha
+    wall_viscosity: Optional[str] = MISSING  # full | normal (free slip); None: the scene's
     delta: float = MISSING  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
     rho0: float = MISSING
     parallel: str = MISSING  # strips | gather | blocks
@@ -248,6 +251,8 @@ class RunSpec:
     c0_factor: float
     c0: Optional[float]
     alpha: float
+    wall_alpha: float
+    wall_viscosity: str  # the scene's when the config's is null
     delta: float
     rho0: float
     parallel: str
@@ -358,6 +363,18 @@ def validate(cfg) -> RunSpec:
     c0 = _number("solver.c0", s.c0, "a positive speed in m/s (or null: c0_factor times the "
                  "scene's reference speed)", 0.0, low_open=True, optional=True)
     alpha = _number("solver.alpha", s.alpha, "a number from 0 to 10", 0.0, 10.0)
+    wall_alpha = _number("solver.wall_alpha", s.wall_alpha, "a number from 0 to 10 (or null: "
+                         "solver.alpha)", 0.0, 10.0, optional=True)
+    wall_alpha = alpha if wall_alpha is None else wall_alpha
+    wall_viscosity = s.wall_viscosity
+    if wall_viscosity is None:  # the scene's; recorded as such, so a checkpoint holds it
+        from .scenes import get_class
+
+        wall_viscosity = get_class(cfg.scene._target_).wall_viscosity
+        cfg = OmegaConf.merge(cfg, {"solver": {"wall_viscosity": wall_viscosity}})
+    elif wall_viscosity not in WALL_VISCOSITIES:
+        raise ConfigError("solver.wall_viscosity", wall_viscosity,
+                          "one of " + ", ".join(WALL_VISCOSITIES) + " or null (the scene's)")
     delta = _number("solver.delta", s.delta, "a number from 0 to 1 (0: off)", 0.0, 1.0)
     rho0 = _number("solver.rho0", s.rho0, "a positive density in kg/m^3", 0.0, low_open=True)
     parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
@@ -385,7 +402,8 @@ def validate(cfg) -> RunSpec:
         gravity=bool(scene.gravity), size=size,
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
-        c0_factor=c0_factor, c0=c0, alpha=alpha, delta=delta, rho0=rho0, parallel=parallel,
+        c0_factor=c0_factor, c0=c0, alpha=alpha, wall_alpha=wall_alpha,
+        wall_viscosity=wall_viscosity, delta=delta, rho0=rho0, parallel=parallel,
         strip_factor=strip_factor, block_width=block_width, tensile=tensile, shifting=shifting,
         shifting_speed=shifting_speed, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
@@ -402,7 +420,8 @@ RESUMABLE_KEYS = ("threads", "t_end", "repeat", "resume", "output.progress",
 # keys added since checkpoints began, each with the value that gives the runs made before it:
 # a checkpoint whose config lacks one is read as having that value (preflight._physics_values)
 LATER_KEYS = {"solver.shifting": 0.0, "solver.shifting_speed": "local",
-              "output.precision": "double", "output.compression": 0}
+              "output.precision": "double", "output.compression": 0,
+              "solver.wall_alpha": None, "solver.wall_viscosity": "full"}
 
 
 def physics_config(cfg):

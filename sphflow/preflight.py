@@ -325,6 +325,7 @@ def _make_plan(spec):
         raise ConfigError("size", spec.size, f"a count this scene can lay out ({err})") from None
     c0 = spec.c0 if spec.c0 is not None else spec.c0_factor * scene.v_ref()
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
+                    wall_alpha=spec.wall_alpha, wall_viscosity=spec.wall_viscosity,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0,
                     gy=-GRAVITY if spec.gravity else 0.0, cfl=spec.cfl, parallel=spec.parallel,
                     strip_factor=spec.strip_factor, block_width=spec.block_width,

@@ -83,7 +83,8 @@ def compile_core(params, with_body=False):
     rho = np.full(x.size, params.rho0)
     z = np.zeros(x.size)
     st = Stepper(x, y, z, z.copy(), rho, rho * dx * dx, kind,
-                 (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params, body=body)
+                 (-4 * dx, -4 * dx, 8 * dx, 8 * dx), params, body=body,
+                 container=(0.0, 8 * dx, 0.0))
     st.prepare()
     st.step(st.next_dt())
     st.cell_start_old[:] = st.cell_start
@@ -99,7 +100,7 @@ def make_stepper(plan, parts, body):
 
     compile_s = compile_core(plan.params, with_body=body is not None)
     stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                      parts.box, plan.params, body=body)
+                      parts.box, plan.params, body=body, container=parts.container)
     return stepper, compile_s
 
 
@@ -131,7 +132,8 @@ def provenance(spec, plan, parts):
         "hostname": platform.node(), "scene": spec.scene, "threads": spec.threads,
         "size": spec.size, "n_particles": parts.n, "n_fluid": parts.n_fluid, "dx": plan.dx,
         "h": p.h, "c0": p.c0, "rho0": p.rho0, "gravity": -p.gy, "kernel": spec.kernel,
-        "alpha": p.alpha, "delta": p.delta, "tensile": p.tensile, "shifting": p.shifting,
+        "alpha": p.alpha, "wall_alpha": p.wall_alpha, "wall_viscosity": p.wall_viscosity,
+        "delta": p.delta, "tensile": p.tensile, "shifting": p.shifting,
         "shifting_speed": p.shifting_speed, "cfl": p.cfl,
         "parallel": p.parallel, "strip_factor": p.strip_factor, "block_width": p.block_width,
         "t_end": plan.t_end, "output_dt": plan.output_dt, "status": "running",

@@ -16,9 +16,10 @@ DX = 0.01  # particle spacing of every cloud, m
 def params(dx=DX, **overrides):
     """``Params`` for a cloud of spacing ``dx``: h = 1.3 dx, c0 = 20 m/s, alpha 0.1, no
     diffusion, no gravity, gather; any field can be overridden."""
-    values = dict(h=1.3 * dx, c0=20.0, rho0=1000.0, alpha=0.1, delta=0.0, kernel=WENDLAND,
-                  gx=0.0, gy=0.0, cfl=0.25, parallel="gather", strip_factor=1.5, block_width=8,
-                  tensile=0.0, shifting=0.0, shifting_speed="local", dx=dx)
+    values = dict(h=1.3 * dx, c0=20.0, rho0=1000.0, alpha=0.1, wall_alpha=0.1,
+                  wall_viscosity="full", delta=0.0, kernel=WENDLAND, gx=0.0, gy=0.0, cfl=0.25,
+                  parallel="gather", strip_factor=1.5, block_width=8, tensile=0.0, shifting=0.0,
+                  shifting_speed="local", dx=dx)
     values.update(overrides)
     return Params(**values)
 
@@ -57,8 +58,9 @@ def cloud(n_side=14, seed=0, wall_layers=0, jitter=0.2, speed=0.3, rho_spread=(-
     rho = 1000.0 * (1 + rng.uniform(*rho_spread, n))
     top = n_side * dx + (0.05 if body is None else 0.2) + head_room
     box = (-0.05, -0.05, n_side * dx + 0.05, top)
+    # the walls are a floor: the inside of the "tank" is y >= 0 (for free-slip walls)
     return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params(**param_overrides),
-                   body=rigid)
+                   body=rigid, container=(-1.0, 1.0, 0.0))
 
 
 def scene(name, *overrides):

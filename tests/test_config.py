@@ -43,6 +43,8 @@ def test_scene_names_come_from_conf():
     ("solver.tensile=-0.2", "solver.tensile"),
     ("solver.tensile=2", "solver.tensile"),
     ("solver.c0=-3", "solver.c0"),
+    ("solver.wall_alpha=-0.1", "solver.wall_alpha"),
+    ("solver.wall_viscosity=slippy", "solver.wall_viscosity"),
     ("solver.parallel=blocks solver.block_width=1", "solver.block_width"),
     ("solver.block_width=100001", "solver.block_width"),
     ("output.progress=loud", "output.progress"),
@@ -63,3 +65,19 @@ def test_bad_values_name_their_key(override, key):
     assert err.value.key == key
     assert "\n" not in str(err.value)
     assert key in str(err.value) and "must be" in str(err.value)
+
+
+def test_wall_viscosity_null_is_the_scene_s_choice_and_is_recorded_as_such():
+    from omegaconf import OmegaConf
+
+    for overrides, want in ((["scene=dam_break"], "full"), (["scene=wedge"], "full"),
+                            (["scene=dam_break_buchner"], "normal"),
+                            (["scene=dam_break_buchner", "solver.wall_viscosity=full"], "full"),
+                            (["scene=dam_break", "solver.wall_viscosity=normal"], "normal")):
+        spec = run_spec(overrides)
+        assert spec.wall_viscosity == want, overrides
+        # a checkpoint's config holds the value the run used, not null
+        assert OmegaConf.create(spec.config_yaml).solver.wall_viscosity == want
+    spec = run_spec(["solver.alpha=0.2"])
+    assert spec.wall_alpha == 0.2  # null: the fluid's alpha
+    assert run_spec(["solver.alpha=0.2", "solver.wall_alpha=0.05"]).wall_alpha == 0.05

@@ -12,7 +12,7 @@ name: dam_break_buchner
 column_width: 1.2        # 2H, m
 column_height: 0.6       # H, m
 tank_length: 3.2196      # 5.366 H, m
-wall_height: 1.5         # 2.5 H: the run-up on the downstream wall stays in the tank
+wall_height: 3.0         # 5 H: the run-up on the downstream wall stays in the tank (with free-slip walls it passed 2.5 H at 51,800 particles)
 t_end_nondim: 7.0        # in T = t sqrt(g / H): the data run to 7.3
 output_dt_nondim: 0.5
 gauges:

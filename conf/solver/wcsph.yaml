@@ -5,6 +5,8 @@ cfl: 0.5           # dt = cfl * min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|)); 0
 c0_factor: 10.0    # sound speed = c0_factor * the scene's reference speed
 c0: null           # explicit sound speed in m/s (overrides c0_factor)
 alpha: 0.1         # Monaghan artificial viscosity
+wall_alpha: null   # the same between fluid and walls or bodies; null = alpha
+wall_viscosity: null  # the scene's (dam_break_buchner: normal; the others: full) | full (the viscosity of a fluid-wall pair on all of v_ij: a friction along the walls) | normal (tank walls: on v_ij's part along the wall's normal only, free slip; bodies keep full)
 delta: 0.1         # density diffusion (Molteni & Colagrossi 2009, hydrostatic part removed); 0 = off (the paper)
 rho0: 1000.0       # reference density, kg/m^3
 shifting: 0.0      # particle shifting (Sun et al. 2017 form, free surface respected): dr = -C h |u| dt sum [1 + 0.2 (W/W(dx))^4] grad W V; C here; 0 = off (compiled out)

@@ -43,10 +43,11 @@ def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alp
 
 
 @nb.njit(parallel=True, cache=True)
-def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, out):
+def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
     """Fluid force on every body particle into out[0] (x) and out[1] (y); zero elsewhere."""
     kernel = nb.literally(kernel)
     tensile = nb.literally(tensile)
+    walls = nb.literally(walls)
     x = f[X]
     y = f[Y]
     u = f[U]
@@ -78,9 +79,9 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, out):
                 r2 = dx * dx + dy * dy
                 if r2 >= lc.supp2:
                     continue
-                fij, _, coef, _ = pair_terms(kernel, tensile, r2, dx, dy, u[i] - u[j],
+                fij, _, coef, _ = pair_terms(kernel, tensile, walls, r2, dx, dy, u[i] - u[j],
                                              v[i] - v[j], pr[i], pr[j], rho[i], rho[j], tr[i],
-                                             tr[j], lc)
+                                             tr[j], BODY, x[i], y[i], lc)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
         out[0, i] = m[i] * fx
@@ -139,12 +140,14 @@ class RigidBody:
         from .step import specialise
 
         self.out = np.zeros((2, stepper.n))
-        self._forces = specialise(body_forces, self._force_args(stepper), ("kernel", "tensile"))
+        self._forces = specialise(body_forces, self._force_args(stepper),
+                                  ("kernel", "tensile", "walls"))
         self.place(stepper)
 
     def _force_args(self, stepper):
         return (stepper.f, stepper.w, stepper.ik, stepper.cell_start, stepper.grid,
-                stepper.constants, stepper.params.kernel, stepper.use_tensile, self.out)
+                stepper.constants, stepper.params.kernel, stepper.use_tensile, stepper.walls,
+                self.out)
 
     # dynamics --------------------------------------------------------------------------
     def evaluate(self, stepper):

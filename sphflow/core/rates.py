@@ -39,28 +39,42 @@ import numba as nb
 
 from .cells import cell_of, row_span
 from .eos import density, pressure
-from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, X, Y
+from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, WALL, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
 
 NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
 R_CLUMP = 0.2  # the shifting's anti-clumping R (Sun et al. 2017, with exponent 4)
 
-Constants = namedtuple("Constants", "h c0 rho0 b alpha delta gx gy eps inv_wdx")
+Constants = namedtuple("Constants", "h c0 rho0 b alpha delta gx gy eps inv_wdx alpha_wall wx0 "
+                                    "wx1 wy0")
 Constants.__doc__ = """The constants every compiled pass of a run reads (SI units): smoothing
 length h, sound speed c0, reference density rho0, Tait stiffness B, artificial viscosity alpha,
-density diffusion delta, gravity (gx, gy), the tensile coefficient eps and 1/W(dx) of the
-tensile correction (0 when it is off)."""
+density diffusion delta, gravity (gx, gy), the tensile coefficient eps, 1/W(dx) of the
+tensile correction (0 when it is off), the artificial viscosity alpha_wall of the pairs of
+a fluid particle with a wall or body particle, and the tank whose inside is x in [wx0, wx1],
+y >= wy0 (the walls' normals of free slip, ``WALLS_SLIP``)."""
 
-PairLoop = namedtuple("PairLoop", "h inv_h supp2 eta2 visc diff hydro inv_wdx")
+PairLoop = namedtuple("PairLoop", "h inv_h supp2 eta2 visc diff hydro inv_wdx visc_wall wx0 wx1 "
+                                  "wy0")
+
+# the walls' viscosity, a literal of the pair loops: the fluid's alpha on all of v_ij (nothing
+# to tell walls from fluid: the loop of old), alpha_wall on all of v_ij, or alpha_wall on the
+# normal part of v_ij at the tank's walls (free slip; bodies keep all of v_ij)
+WALLS_AS_FLUID, WALLS_OWN_ALPHA, WALLS_SLIP = 0, 1, 2
 PairLoop.__doc__ = """The derived constants of every pair loop (``pair_loop``)."""
 
 
 @nb.njit(inline="always", cache=True)
-def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, lc):
+def pair_terms(kernel, tensile, walls, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, wall,
+               xw, yw, lc):
     """The shared terms of one pair within the support: the gradient factor f_ij, v_ij . x_ij,
     the momentum coefficient p_i/rho_i^2 + p_j/rho_j^2 [+ (R_i + R_j) f^4] + Pi_ij and mu_ij
     (0 if receding); ``lc`` is the loop's ``PairLoop``. ``tensile`` is a literal: without it
-    the kernel value is never computed."""
+    the kernel value is never computed. ``walls`` (a literal, ``WALLS_*``) says what ``wall``,
+    the kind of the pair's wall or body particle (FLUID for two fluid particles) at (xw, yw),
+    changes: nothing (``WALLS_AS_FLUID``: not even read), the viscosity's coefficient
+    (alpha_wall's, a select and not a branch) or, with ``WALLS_SLIP``, also the velocity it
+    acts on at a tank wall: the normal part only (``normal_approach``)."""
     r = math.sqrt(r2)
     fij = kernel_f(kernel, r, lc.inv_h)
     vdotr = du * dx + dv * dy
@@ -74,10 +88,31 @@ def pair_terms(kernel, tensile, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, t
     # mu_ij / h, 0 for a receding pair: computed for every pair, so that no branch on the
     # sign of v_ij . x_ij (random once the flow moves) is mispredicted; bitwise the branch's
     # result (a receding pair subtracts 0 from coef, and mu = -0.0 never raises a maximum)
-    q = min(vdotr, 0.0) / (r2 + lc.eta2)
-    coef -= lc.visc * q / (0.5 * (rhoi + rhoj))
+    approach = vdotr
+    visc = lc.visc
+    if walls == WALLS_SLIP:
+        if wall == WALL:
+            approach = normal_approach(xw, yw, dx, dy, du, dv, lc)
+    if walls != WALLS_AS_FLUID:
+        visc = lc.visc_wall if wall != FLUID else lc.visc
+    q = min(approach, 0.0) / (r2 + lc.eta2)
+    coef -= visc * q / (0.5 * (rhoi + rhoj))
     mu = -lc.h * q
     return fij, vdotr, coef, mu
+
+
+@nb.njit(inline="always", cache=True)
+def normal_approach(xw, yw, dx, dy, du, dv, lc):
+    """(v_ij . n)(x_ij . n) for a pair with the tank wall particle at (xw, yw), n the unit
+    normal of the wall there: from the particle to the nearest point of the tank's inside
+    (x in [wx0, wx1], y >= wy0; a corner's particle gets the diagonal). The viscosity then
+    damps the pair's approach across the wall, not its sliding along it."""
+    nx = min(max(xw, lc.wx0), lc.wx1) - xw
+    ny = max(yw, lc.wy0) - yw
+    n2 = nx * nx + ny * ny
+    if n2 == 0.0:  # not behind a face (a particle on the inner face): the whole v_ij
+        return du * dx + dv * dy
+    return (du * nx + dv * ny) * (dx * nx + dy * ny) / n2
 
 
 @nb.njit(inline="always", cache=True)
@@ -95,10 +130,11 @@ def pair_loop(c):
     """``PairLoop`` of the ``Constants`` c: h, 1/h, the squared support, the eta^2 = 0.01 h^2
     of mu_ij, the viscosity factor alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) /
     (r^2 + eta^2)), the density-diffusion factor 2 delta h c0, d rho^H / d(depth) =
-    -rho0 gy / c0^2 and 1/W(dx)."""
+    -rho0 gy / c0^2, 1/W(dx) and the walls' viscosity factor alpha_wall c0 h."""
     h = c.h
     return PairLoop(h, 1.0 / h, (SUPPORT * h) ** 2, 0.01 * h * h, c.alpha * c.c0 * h,
-                    2.0 * c.delta * h * c.c0, -c.rho0 * c.gy / (c.c0 * c.c0), c.inv_wdx)
+                    2.0 * c.delta * h * c.c0, -c.rho0 * c.gy / (c.c0 * c.c0), c.inv_wdx,
+                    c.alpha_wall * c.c0 * h, c.wx0, c.wx1, c.wy0)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -179,12 +215,13 @@ def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, shifting, conc):
+def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting, conc):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours);
     with ``shifting``, its concentration sums too (``conc[0:3]``)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
+    walls = nb.literally(walls)
     shifting = nb.literally(shifting)
     x = f[X]
     y = f[Y]
@@ -224,9 +261,9 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, shift
                 r2 = dx * dx + dy * dy
                 if r2 >= supp2:
                     continue
-                fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - u[j],
+                fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy, ui - u[j],
                                                   vi - v[j], pri, pr[j], rhoi, rho[j], tri,
-                                                  tr[j], lc)
+                                                  tr[j], kind[j], x[j], y[j], lc)
                 mj = m[j]
                 mf = mj * fij
                 dr += mf * vdotr

@@ -55,6 +55,8 @@ class Params:
     c0: float
     rho0: float
     alpha: float  # Monaghan artificial viscosity
+    wall_alpha: float  # the same for fluid-wall and fluid-body pairs
+    wall_viscosity: str  # full (all of v_ij: a friction) | normal (tank walls: its normal part)
     delta: float  # density diffusion; 0 = off
     kernel: int  # kernels.WENDLAND or kernels.CUBIC
     gx: float
@@ -81,7 +83,8 @@ class Stepper:
     original index, and ``snapshot`` returns fields in the original order.
     """
 
-    def __init__(self, x, y, u, v, rho, m, kind, box, params: Params, body=None):
+    def __init__(self, x, y, u, v, rho, m, kind, box, params: Params, body=None,
+                 container=None):
         n = x.size
         self.n = n
         self.params = params
@@ -115,10 +118,19 @@ class Stepper:
                 raise ValueError("Params.dx (the particle spacing) is needed for the tensile "
                                  "correction and the shifting")
             self.inv_wdx = 1.0 / kernel_w(params.kernel, params.dx, 1.0 / params.h)
+        # the walls' viscosity (a literal of the pair loops): free slip on the tank's walls
+        # takes their normals from the inside of the container
+        slip = params.wall_viscosity == "normal"
+        self.walls = (rates.WALLS_SLIP if slip else rates.WALLS_AS_FLUID
+                      if params.wall_alpha == params.alpha else rates.WALLS_OWN_ALPHA)
+        if slip and container is None:
+            raise ValueError("wall_viscosity='normal' needs the container (x_min, x_max, y_min) "
+                             "of the tank's walls")
+        wx0, wx1, wy0 = (float(c) for c in container) if slip else (0.0, 0.0, 0.0)
         self.constants = rates.Constants(
             h=params.h, c0=params.c0, rho0=params.rho0, b=params.b, alpha=params.alpha,
             delta=params.delta, gx=params.gx, gy=params.gy, eps=params.tensile,
-            inv_wdx=self.inv_wdx)
+            inv_wdx=self.inv_wdx, alpha_wall=params.wall_alpha, wx0=wx0, wx1=wx1, wy0=wy0)
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
@@ -149,7 +161,7 @@ class Stepper:
             self._rate_extra = ()
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
-        literals = ("kernel", "use_delta", "tensile", "shifting")
+        literals = ("kernel", "use_delta", "tensile", "walls", "shifting")
         self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
                                        literals)
         self._fluid_rates_shifting = None  # the half step's loop, with the shifting's sums
@@ -170,7 +182,8 @@ class Stepper:
 
     def _rate_args(self, shifting=False):
         return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
-                self.params.kernel, self.use_delta, self.use_tensile, shifting, self.shift)
+                self.params.kernel, self.use_delta, self.use_tensile, self.walls, shifting,
+                self.shift)
 
     # -- phases -------------------------------------------------------------------------
     def sort(self, rows=REORDER_HALF, predict_dt=None):

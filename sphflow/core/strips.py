@@ -118,7 +118,7 @@ def share_cuts(weights, orders, counts, threads, cuts):
 
 @nb.njit(inline="always", cache=True)
 def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_delta, tensile,
-          shifting, conc):
+          walls, shifting, conc):
     """One pair (i, j) of the half stencil, applied to both particles (to fluid ones only);
     particle i's fields are passed in, read once for all its pairs. With ``shifting`` the
     pair's concentration terms go into ``conc`` too."""
@@ -133,14 +133,19 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_
     if r2 >= lc.supp2:
         return
     rhoj = f[RHO, j]
-    fij, vdotr, coef, mu = pair_terms(kernel, tensile, r2, dx, dy, ui - f[U, j], vi - f[V, j],
-                                      pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], lc)
+    both = ki == FLUID and kj == FLUID
+    # the pair's wall or body particle (kind FLUID for two fluid particles)
+    kw = kj if ki == FLUID else ki
+    xw = x[j] if ki == FLUID else xi
+    yw = y[j] if ki == FLUID else yi
+    fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy, ui - f[U, j],
+                                      vi - f[V, j], pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], kw,
+                                      xw, yw, lc)
     mi = f[M, i]
     mj = f[M, j]
     gx = coef * fij * dx
     gy = coef * fij * dy
     dr = fij * vdotr
-    both = ki == FLUID and kj == FLUID
     if ki == FLUID:
         f[AX, i] -= mj * gx
         f[AY, i] -= mj * gy
@@ -193,7 +198,7 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
 
 @nb.njit(inline="always", cache=True)
 def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel, use_delta,
-                tensile, shifting, conc):
+                tensile, walls, shifting, conc):
     """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
     run's ``Constants`` c. (The loop's ``PairLoop`` is derived here, inside the parallel loop:
     passed into it from outside, the blocks loop measured 3-5% slower.)"""
@@ -215,23 +220,24 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel, u
                 tri = w[TR, i]
                 for j in range(i + 1, right_end):
                     _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
-                          use_delta, tensile, shifting, conc)
+                          use_delta, tensile, walls, shifting, conc)
                 if cy + 1 < ncy:
                     j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
                     for j in range(j0, j1):
                         _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
-                              use_delta, tensile, shifting, conc)
+                              use_delta, tensile, walls, shifting, conc)
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, shifting, conc,
-                       rows, orders):
+def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
+                       conc, rows, orders):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
     strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows`` and
     ``orders = strip_orders(ncy, rows)``)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
+    walls = nb.literally(walls)
     shifting = nb.literally(shifting)
     n = f.shape[1]
     kind = ik[KIND]
@@ -255,12 +261,12 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         for k in nb.prange(count):
             s = 2 * orders[colour, k] + colour
             _cell_block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0,
-                        ncx, c, kernel, use_delta, tensile, shifting, conc)
+                        ncx, c, kernel, use_delta, tensile, walls, shifting, conc)
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, shifting, conc,
-                       rows, cols, orders, counts, weights, cuts, threads):
+def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
+                       conc, rows, cols, orders, counts, weights, cuts, threads):
     """``fluid_rates_strips`` over blocks of ``rows`` x ``cols`` cells in four colours:
     ``orders, counts = block_orders(ncx, ncy, rows, cols)``, room for the ``block_weights``
     (one per block) and for the ``share_cuts`` of the ``threads`` in use (shape
@@ -268,6 +274,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
+    walls = nb.literally(walls)
     shifting = nb.literally(shifting)
     _start_rates(f, w, ik, c.gx, c.gy, shifting, conc)
     ncx, ncy = grid.nx, grid.ny
@@ -278,7 +285,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
                 _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel,
-                            use_delta, tensile, shifting, conc)
+                            use_delta, tensile, walls, shifting, conc)
 
 
 @nb.njit(inline="always", cache=True)

@@ -283,10 +283,13 @@ class Scene(abc.ABC):
     ``observers`` (series variables), ``checks`` (stability criteria) and ``driven`` (True when
     something does work on the fluid, which turns the energy check off). What it makes of a
     finished run: ``score``. Each defaults to nothing, so a scene pays for no feature it does
-    not use."""
+    not use. ``wall_viscosity`` is the scene's choice of ``solver.wall_viscosity`` when that
+    key is null: ``full`` (the artificial viscosity acts on all of the relative velocity of a
+    fluid-wall pair) or ``normal`` (on its part across the tank's walls only: free slip)."""
 
     name = "scene"
     driven = False
+    wall_viscosity = "full"
     default_t_end: float
     default_output_dt: float
 

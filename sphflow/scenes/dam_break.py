@@ -105,6 +105,9 @@ class DamBreakBuchner(DamBreak):
     """Buchner's (2002) dam break: the pressure at gauge P1 on the downstream wall."""
 
     name = "dam_break_buchner"
+    # free-slip walls: the artificial viscosity's friction on the floor delays the front by
+    # 8% at 10,000 particles (analysis/RESULTS.md, "The walls' viscosity")
+    wall_viscosity = "normal"
 
     def time_scale(self):
         """The unit of T (s): sqrt(H / g), T = t sqrt(g / H)."""

@@ -115,17 +115,20 @@ def test_viscosity_acts_on_approaching_pairs_only():
     # must keep p_i/rho_i^2 + p_j/rho_j^2 exactly and report mu = 0
     from sphflow.core import rates
     from sphflow.core.eos import tait_b
+    from sphflow.core.fields import FLUID
     from sphflow.core.kernels import WENDLAND
 
     h, c0, alpha = 0.013, 20.0, 0.1
     c = rates.Constants(h=h, c0=c0, rho0=1000.0, b=tait_b(1000.0, c0), alpha=alpha, delta=0.0,
-                        gx=0.0, gy=0.0, eps=0.0, inv_wdx=0.0)
+                        gx=0.0, gy=0.0, eps=0.0, inv_wdx=0.0, alpha_wall=alpha, wx0=0.0,
+                        wx1=0.0, wy0=0.0)
     lc = rates.pair_loop(c)
     dx, dy, rhoi, rhoj, pri, prj = 0.01, 0.004, 1001.0, 999.0, 2.0e-3, 1.5e-3
     r2 = dx * dx + dy * dy
     for du, dv in ((-0.3, -0.1), (0.3, 0.1), (0.0, 0.0), (0.1, -0.25)):
-        _, vdotr, coef, mu = rates.pair_terms(WENDLAND, False, r2, dx, dy, du, dv, pri, prj,
-                                              rhoi, rhoj, 0.0, 0.0, lc)
+        _, vdotr, coef, mu = rates.pair_terms(WENDLAND, False, rates.WALLS_AS_FLUID, r2, dx, dy,
+                                              du, dv, pri, prj, rhoi, rhoj, 0.0, 0.0, FLUID, 0.0,
+                                              0.0, lc)
         assert vdotr == du * dx + dv * dy
         if vdotr < 0.0:
             mu_want = -h * vdotr / (r2 + 0.01 * h * h)
@@ -134,3 +137,107 @@ def test_viscosity_acts_on_approaching_pairs_only():
                                          rel=1e-12)
         else:
             assert coef == pri + prj and mu == 0.0
+
+
+def _slip_loop():
+    """The pair loop of a tank whose inside is x in [0, 1], y >= 0 (its walls' normals)."""
+    from sphflow.core import rates
+    from sphflow.core.eos import tait_b
+
+    c = rates.Constants(h=0.013, c0=20.0, rho0=1000.0, b=tait_b(1000.0, 20.0), alpha=0.1,
+                        delta=0.0, gx=0.0, gy=0.0, eps=0.0, inv_wdx=0.0, alpha_wall=0.1,
+                        wx0=0.0, wx1=1.0, wy0=0.0)
+    return rates.pair_loop(c)
+
+
+def test_slip_walls_take_the_normal_of_the_face_behind_which_a_wall_particle_sits():
+    from sphflow.core.rates import normal_approach
+
+    lc = _slip_loop()
+    du, dv, dx, dy = -0.3, -0.2, 0.008, 0.006
+    # floor (normal +y), left and right walls (+x, -x), a corner (the diagonal)
+    assert normal_approach(0.5, -0.005, dx, dy, du, dv, lc) == pytest.approx(dv * dy)
+    assert normal_approach(-0.005, 0.3, dx, dy, du, dv, lc) == pytest.approx(du * dx)
+    assert normal_approach(1.005, 0.3, dx, dy, du, dv, lc) == pytest.approx(du * dx)
+    assert normal_approach(-0.005, -0.005, dx, dy, du, dv, lc) == pytest.approx(
+        0.5 * (du + dv) * (dx + dy))
+    # a particle on the inner face has no face behind it: the whole v_ij . x_ij
+    assert normal_approach(0.0, 0.3, dx, dy, du, dv, lc) == du * dx + dv * dy
+
+
+@pytest.mark.parametrize("walls", ["full", "slip"])
+def test_slip_walls_damp_the_approach_across_a_wall_not_the_sliding_along_it(walls):
+    from sphflow.core.kernels import WENDLAND
+    from sphflow.core.rates import WALLS_OWN_ALPHA, WALLS_SLIP
+
+    slip = walls == "slip"
+    mode = WALLS_SLIP if slip else WALLS_OWN_ALPHA
+    dx, dy, r2 = 0.008, 0.006, 0.008 ** 2 + 0.006 ** 2  # fluid above and right of the floor's
+    xw, yw = 0.5, -0.003                                # particle
+    pri, prj, rho = 2.0e-3, 1.5e-3, 1000.0
+    lc = _slip_loop()
+    # sliding left along the floor: an oblique approach to the floor particle
+    _, vdotr, coef, mu = rates_pair(WENDLAND, mode, r2, dx, dy, -0.4, 0.0, pri, prj, rho, WALL,
+                                    xw, yw, lc)
+    assert vdotr < 0.0
+    if slip:
+        assert mu == 0.0 and coef == pri + prj  # no friction
+    else:
+        assert mu > 0.0 and coef > pri + prj
+    # moving down onto the floor: damped either way, by the normal part with slip
+    _, vdotr, coef, mu = rates_pair(WENDLAND, mode, r2, dx, dy, -0.4, -0.2, pri, prj, rho, WALL,
+                                    xw, yw, lc)
+    approach = -0.2 * dy if slip else vdotr
+    assert mu == pytest.approx(-lc.h * approach / (r2 + lc.eta2), rel=1e-12)
+    # a body particle keeps the whole v_ij . x_ij, and a fluid pair too
+    for kind in (FLUID, 2):
+        _, vdotr, _, mu = rates_pair(WENDLAND, mode, r2, dx, dy, -0.4, 0.0, pri, prj, rho, kind,
+                                     xw, yw, lc)
+        assert mu == pytest.approx(-lc.h * vdotr / (r2 + lc.eta2), rel=1e-12)
+
+
+def test_a_wall_alpha_of_its_own_weighs_the_wall_pairs_only():
+    from sphflow.core import rates
+    from sphflow.core.eos import tait_b
+    from sphflow.core.kernels import WENDLAND
+
+    c = rates.Constants(h=0.013, c0=20.0, rho0=1000.0, b=tait_b(1000.0, 20.0), alpha=0.1,
+                        delta=0.0, gx=0.0, gy=0.0, eps=0.0, inv_wdx=0.0, alpha_wall=0.03,
+                        wx0=0.0, wx1=1.0, wy0=0.0)
+    lc = rates.pair_loop(c)
+    dx, dy, r2 = 0.008, 0.006, 0.008 ** 2 + 0.006 ** 2
+    visc = {}
+    for mode in (rates.WALLS_AS_FLUID, rates.WALLS_OWN_ALPHA):
+        for kind in (FLUID, WALL):
+            _, _, coef, _ = rates_pair(WENDLAND, mode, r2, dx, dy, -0.4, 0.0, 0.0, 0.0, 1000.0,
+                                       kind, 0.5, -0.003, lc)
+            visc[mode, kind] = coef
+    assert visc[rates.WALLS_AS_FLUID, WALL] == visc[rates.WALLS_AS_FLUID, FLUID]
+    assert visc[rates.WALLS_OWN_ALPHA, FLUID] == visc[rates.WALLS_AS_FLUID, FLUID]
+    assert visc[rates.WALLS_OWN_ALPHA, WALL] == pytest.approx(0.3 * visc[rates.WALLS_AS_FLUID,
+                                                                          FLUID], rel=1e-12)
+
+
+def rates_pair(kernel, walls, r2, dx, dy, du, dv, pri, prj, rho, wall, xw, yw, lc):
+    from sphflow.core.rates import pair_terms
+
+    return pair_terms(kernel, False, walls, r2, dx, dy, du, dv, pri, prj, rho, rho, 0.0, 0.0,
+                      wall, xw, yw, lc)
+
+
+def test_free_slip_floor_keeps_a_sliding_sheet_moving_and_the_full_viscosity_brakes_it():
+    # a sheet of water sliding at 0.5 m/s over a floor, no gravity: with free slip the floor
+    # takes (almost) none of its momentum; the full viscosity acts as a friction
+    def slide(wall_viscosity):
+        st = cloud(n_side=20, wall_layers=3, jitter=0.0, speed=0.0, rho_spread=(0.0, 0.0),
+                   wall_viscosity=wall_viscosity)
+        fluid = st.ik[KIND] == FLUID
+        st.f[U][fluid] = 0.5
+        st.prepare()
+        for _ in range(150):
+            st.step(st.next_dt())
+        fluid = st.ik[KIND] == FLUID
+        return st.f[U][fluid].mean()
+
+    slip, full = slide("normal"), slide("full")
+    assert slip > 0.4995 and full < slip - 0.003, (slip, full)

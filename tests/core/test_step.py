@@ -103,3 +103,21 @@ def test_steps_are_bitwise_identical_on_1_3_and_7_threads():
         for parallel in ("strips", "gather", "blocks"):
             got = {t: digests[f"{scene} {parallel} {t}"] for t in (1, 3, 7)}
             assert len(set(got.values())) == 1, (scene, parallel, got)
+
+
+def test_the_walls_viscosity_is_compiled_in_only_where_it_differs_from_the_fluid_s():
+    from sphflow.core.rates import WALLS_AS_FLUID, WALLS_OWN_ALPHA, WALLS_SLIP
+
+    assert cloud(n_side=4, wall_layers=3).walls == WALLS_AS_FLUID  # wall_alpha = alpha
+    assert cloud(n_side=4, wall_layers=3, wall_alpha=0.05).walls == WALLS_OWN_ALPHA
+    assert cloud(n_side=4, wall_layers=3, wall_viscosity="normal").walls == WALLS_SLIP
+
+
+def test_free_slip_walls_need_the_tank_they_belong_to():
+    from sphflow.core.step import Stepper
+    from tests.helpers import params
+
+    one = np.ones(1)
+    with pytest.raises(ValueError, match="container"):
+        Stepper(0.5 * one, 0.5 * one, 0 * one, 0 * one, 1000 * one, one, np.zeros(1, np.int8),
+                (0.0, 0.0, 1.0, 1.0), params(wall_viscosity="normal"))

@@ -9,11 +9,11 @@ from sphflow.core.strips import (block_orders, block_pairs, block_weights, share
 from tests.helpers import cloud, same_on_thread_counts
 
 
-def _block(parallel, seed=4, n_side=40, tensile=0.0, block_width=3):
+def _block(parallel, seed=4, n_side=40, tensile=0.0, block_width=3, wall_viscosity="full"):
     """Jittered water over three wall rows with random velocities, gravity and diffusion."""
     return cloud(n_side=n_side, seed=seed, wall_layers=3, rho_spread=(-0.005, 0.01),
                  head_room=0.25, alpha=0.1, delta=0.1, gy=-9.81, parallel=parallel,
-                 tensile=tensile, block_width=block_width)
+                 tensile=tensile, block_width=block_width, wall_viscosity=wall_viscosity)
 
 
 def test_strip_height_exceeds_2sh():
@@ -120,9 +120,11 @@ def test_narrow_blocks_differ_from_strips_only_by_round_off():
 
 
 @pytest.mark.parametrize("parallel", ["strips", "blocks"])
-@pytest.mark.parametrize("tensile", [0.0, 0.2])
-def test_strips_agree_with_gather_to_round_off(parallel, tensile):
-    a, b = _block("gather", tensile=tensile), _block(parallel, tensile=tensile)
+@pytest.mark.parametrize("tensile, wall_viscosity", [(0.0, "full"), (0.2, "full"),
+                                                     (0.0, "normal")])
+def test_strips_agree_with_gather_to_round_off(parallel, tensile, wall_viscosity):
+    a = _block("gather", tensile=tensile, wall_viscosity=wall_viscosity)
+    b = _block(parallel, tensile=tensile, wall_viscosity=wall_viscosity)
     a.prepare()
     b.prepare()
     fluid = a.ik[KIND] == FLUID
@@ -137,9 +139,10 @@ def test_strips_agree_with_gather_to_round_off(parallel, tensile):
 
 
 @pytest.mark.parametrize("parallel", ["strips", "blocks"])
-def test_strips_are_bitwise_identical_for_any_thread_count(parallel):
+@pytest.mark.parametrize("wall_viscosity", ["full", "normal"])
+def test_strips_are_bitwise_identical_for_any_thread_count(parallel, wall_viscosity):
     def three_steps():
-        st = _block(parallel)
+        st = _block(parallel, wall_viscosity=wall_viscosity)
         st.prepare()
         for _ in range(3):
             st.step(st.next_dt())
