@@ -2,9 +2,9 @@
 
 Prints a JSON object: for the dam break and the wedge (sizes tiny and small), each strategy
 (strips, blocks, gather) and 1 and 2 threads, a hash of the stepper's arrays and time-step limits
-after 40 steps; and for eight short whole runs (every scene, planar, tensile, a series stride,
-the cubic kernel), a hash of every data variable of both files with the run's scores. Run it
-before and after a change and compare the two files:
+after 40 steps; and for nine short whole runs (every scene, planar, tensile, a series stride,
+the cubic kernel, free-slip walls), a hash of every data variable of both files with the run's
+scores. Run it before and after a change and compare the two files:
 
     python analysis/bitwise_hashes.py > before.json   # on the old code
     python analysis/bitwise_hashes.py > after.json    # on the new code
@@ -22,7 +22,8 @@ from pathlib import Path
 RUNS = [["scene=wedge"], ["scene=wedge_forced"], ["scene=wedge_yettou"], ["scene=dam_break"],
         ["scene=hydrostatic"], ["scene=wedge", "scene.dof=planar", "scene.heel=5"],
         ["scene=wedge", "solver.tensile=0.2", "output.series_stride=3"],
-        ["scene=dam_break", "solver.delta=0", "solver.kernel=cubic"]]
+        ["scene=dam_break", "solver.delta=0", "solver.kernel=cubic"],
+        ["scene=dam_break_buchner"]]  # free-slip walls (since 2026-12-15)
 SCORES = ("steps", "t_final", "p_max", "force_evaluations")
 
 
@@ -84,11 +85,14 @@ def run_hashes():
 
 def compare(before, after):
     a, b = json.loads(Path(before).read_text()), json.loads(Path(after).read_text())
-    differ = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+    differ = [k for k in sorted(set(a) & set(b)) if a[k] != b[k]]
     for k in differ:
-        print(f"{k}: {a.get(k)} -> {b.get(k)}")
-    print(f"{len(a) - len(differ)} of {len(a)} the same" if differ else
-          f"all {len(a)} fingerprints the same")
+        print(f"{k}: {a[k]} -> {b[k]}")
+    for k in sorted(set(a) ^ set(b)):  # a case one file has (one added since, or dropped)
+        print(f"{k}: only in {before if k in a else after}")
+    common = len(set(a) & set(b))
+    print(f"{common - len(differ)} of {common} the same" if differ else
+          f"all {common} fingerprints in both the same")
     return 1 if differ else 0
 
 
