@@ -81,3 +81,20 @@ def test_a_resumed_run_keeps_its_own_value_of_a_default_that_changed_since():
     # a key the command line names is not pinned: the conflict check decides
     assert preflight.pinned_values(saved, spec, given={"solver.cfl": None}) == \
         ["solver.kernel=cubic"]
+
+
+def test_a_buchner_checkpoint_from_before_free_slip_resumes_with_the_walls_it_had():
+    from types import SimpleNamespace
+
+    from omegaconf import OmegaConf
+
+    spec = run_spec(["scene=dam_break_buchner", "size=tiny"])
+    old = OmegaConf.create(spec.config_yaml)
+    del old.solver["wall_alpha"]  # the keys came later: read as null and full
+    del old.solver["wall_viscosity"]
+    old.scene.wall_height = 1.5  # the default before free slip
+    saved = SimpleNamespace(config=OmegaConf.to_yaml(old), t=0.0)
+    pinned = preflight.pinned_values(saved, spec, given={"resume": None})
+    assert sorted(pinned) == ["scene.wall_height=1.5", "solver.wall_viscosity=full"]
+    resumed = run_spec(["scene=dam_break_buchner", "size=tiny", *pinned])
+    assert preflight.resume_conflict(saved, resumed) is None

@@ -14,6 +14,10 @@ Walls and bodies (kind != FLUID) carry the pressure of Adami, Hu & Adams (2012),
   p_w = [sum_f p_f W_wf + (g - a_w) . sum_f rho_f (x_w - x_f) W_wf] / sum_f W_wf,
 with a_w the wall particle's own acceleration (zero for a fixed tank), and the density that the
 Tait law gives for p_w. Negative wall pressures are clipped to zero so walls never pull fluid.
+The viscosity of a fluid-wall or fluid-body pair has its own coefficient alpha_wall (the fluid's
+alpha by default) and, with free-slip walls (``WALLS_SLIP``), acts at a tank wall on
+(v_ij . n)(x_ij . n) in place of v_ij . x_ij, n the wall's normal: the approach across the wall
+is damped and the sliding along it is not.
 Tensile correction (artificial stress of Monaghan 2000, in the scalar form for fluids of Gray,
 Monaghan & Swift 2001), optional: where a particle's pressure is negative it adds
   (R_i + R_j) (W_ij / W(dx))^4  to the momentum coefficient,  R_i = eps |p_i| / rho_i^2 (p_i < 0),
@@ -56,12 +60,12 @@ y >= wy0 (the walls' normals of free slip, ``WALLS_SLIP``)."""
 
 PairLoop = namedtuple("PairLoop", "h inv_h supp2 eta2 visc diff hydro inv_wdx visc_wall wx0 wx1 "
                                   "wy0")
+PairLoop.__doc__ = """The derived constants of every pair loop (``pair_loop``)."""
 
 # the walls' viscosity, a literal of the pair loops: the fluid's alpha on all of v_ij (nothing
 # to tell walls from fluid: the loop of old), alpha_wall on all of v_ij, or alpha_wall on the
 # normal part of v_ij at the tank's walls (free slip; bodies keep all of v_ij)
 WALLS_AS_FLUID, WALLS_OWN_ALPHA, WALLS_SLIP = 0, 1, 2
-PairLoop.__doc__ = """The derived constants of every pair loop (``pair_loop``)."""
 
 
 @nb.njit(inline="always", cache=True)
@@ -85,16 +89,16 @@ def pair_terms(kernel, tensile, walls, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj,
             ratio = kernel_w(kernel, r, lc.inv_h) * lc.inv_wdx
             ratio *= ratio
             coef += rsum * ratio * ratio
-    # mu_ij / h, 0 for a receding pair: computed for every pair, so that no branch on the
-    # sign of v_ij . x_ij (random once the flow moves) is mispredicted; bitwise the branch's
-    # result (a receding pair subtracts 0 from coef, and mu = -0.0 never raises a maximum)
-    approach = vdotr
+    approach = vdotr  # what the viscosity acts on, and its coefficient (the walls' literal)
     visc = lc.visc
     if walls == WALLS_SLIP:
         if wall == WALL:
             approach = normal_approach(xw, yw, dx, dy, du, dv, lc)
     if walls != WALLS_AS_FLUID:
         visc = lc.visc_wall if wall != FLUID else lc.visc
+    # mu_ij / h, 0 for a receding pair: computed for every pair, so that no branch on the
+    # sign of v_ij . x_ij (random once the flow moves) is mispredicted; bitwise the branch's
+    # result (a receding pair subtracts 0 from coef, and mu = -0.0 never raises a maximum)
     q = min(approach, 0.0) / (r2 + lc.eta2)
     coef -= visc * q / (0.5 * (rhoi + rhoj))
     mu = -lc.h * q

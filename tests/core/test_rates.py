@@ -167,6 +167,7 @@ def test_slip_walls_take_the_normal_of_the_face_behind_which_a_wall_particle_sit
 
 @pytest.mark.parametrize("walls", ["full", "slip"])
 def test_slip_walls_damp_the_approach_across_a_wall_not_the_sliding_along_it(walls):
+    from sphflow.core.fields import BODY
     from sphflow.core.kernels import WENDLAND
     from sphflow.core.rates import WALLS_OWN_ALPHA, WALLS_SLIP
 
@@ -190,7 +191,7 @@ def test_slip_walls_damp_the_approach_across_a_wall_not_the_sliding_along_it(wal
     approach = -0.2 * dy if slip else vdotr
     assert mu == pytest.approx(-lc.h * approach / (r2 + lc.eta2), rel=1e-12)
     # a body particle keeps the whole v_ij . x_ij, and a fluid pair too
-    for kind in (FLUID, 2):
+    for kind in (FLUID, BODY):
         _, vdotr, _, mu = rates_pair(WENDLAND, mode, r2, dx, dy, -0.4, 0.0, pri, prj, rho, kind,
                                      xw, yw, lc)
         assert mu == pytest.approx(-lc.h * vdotr / (r2 + lc.eta2), rel=1e-12)
