@@ -76,3 +76,24 @@ def test_front_errors_of_any_history_are_relative_to_the_data():
     assert "error_front_rms_mm" in errors
     short = front_errors(ko["T"], 1.1 * ko["Z"], t_max_nondim=0.0)  # only T = 0 is scored
     assert abs(short["error_front_rms"] - 0.1) < 1e-12
+
+
+@pytest.mark.slow
+def test_free_slip_walls_bring_buchner_s_front_to_the_gauge_on_time(spec_for, tmp_path):
+    """At ~2,000 particles the walls' friction (``full``) delays P1's rise (at 0.2 H) to
+    T = 3.01 against the data's 2.49; free slip (the scene's default) brings it to 2.64
+    (measured): within 10%, and at least 0.2 earlier."""
+    arrival = {}
+    for walls in ("full", "normal"):
+        spec = spec_for("scene=dam_break_buchner", "size=tiny", "t_end=0.75",
+                        f"solver.wall_viscosity={walls}", "output.progress=off")
+        (tmp_path / walls).mkdir()
+        assert run(spec, tmp_path / walls).status == "completed"
+        with xr.open_dataset(tmp_path / walls / "series.nc") as s:
+            assert s.attrs["wall_viscosity"] == walls
+            T = s.t.values / np.sqrt(0.6 / 9.81)
+            p = s.gauge_p.sel(gauge="P1").values / (1000.0 * 9.81 * 0.6)
+        wet = np.flatnonzero((T >= 2.0) & (p > 0.1))
+        arrival[walls] = T[wet[0]] if wet.size else np.inf
+    assert abs(arrival["normal"] / 2.49148 - 1.0) < 0.10, arrival
+    assert arrival["full"] > arrival["normal"] + 0.2, arrival
