@@ -19,7 +19,10 @@ PySPH 1.0b2 does not always get there: at L/dx = 80 it dies (SIGSEGV) at T = 2.4
 adaptive step collapses at T = 1.3 and it crawls. Such a run is kept as failed (stopped after
 ``--peer-timeout`` seconds if it has not ended): its time is its log's from the first output to
 the last, and for the comparison both codes are scored up to the earliest end reached at that
-resolution (``error_front_rms_common``).
+resolution (``error_front_rms_common``). The ratio compares the times to that end: where it is
+before ``--t-end``, each sphflow run is followed, after all rounds, by one more to that end
+(under ``OUT/sphflow_common/``; its time in ``wall_time_common_s``). PySPH's runs keep their own
+times, each stopped at or just past that end.
 
 Writes ``OUT/compare.csv`` (one row per run), ``OUT/peer.csv`` (PySPH's rows, the peer CSV of
 ``sphflow-analyze error --peer``), the sphflow runs under ``OUT/sphflow/`` and PySPH's under
@@ -82,9 +85,9 @@ def sphflow_size(k):
     return scene.count(scene.column / k, wall_layers(solver["h_dx"]))
 
 
-def run_sphflow(out, k, threads, t_nondim):
-    """One sphflow run: its row and its front history (T, Z)."""
-    run_dir = out / "sphflow" / f"k{k}_{len(list((out / 'sphflow').glob(f'k{k}_*')))}"
+def run_sphflow(out, k, threads, t_nondim, sub="sphflow"):
+    """One sphflow run (under ``out / sub``): its row and its front history (T, Z)."""
+    run_dir = out / sub / f"k{k}_{len(list((out / sub).glob(f'k{k}_*')))}"
     size = sphflow_size(k)
     scene = dam_break()
     t_end = t_nondim * scene.time_scale()
@@ -177,7 +180,7 @@ def main(argv=None):
     if not Path(args.pysph).is_file():
         sys.exit(f"peer_compare: error: --pysph={args.pysph!r} does not exist: run "
                  f"bash ../shared/peer/setup_pysph.sh first")
-    for sub in ("sphflow", "pysph"):
+    for sub in ("sphflow", "pysph", "sphflow_common"):
         (args.out / sub).mkdir(parents=True, exist_ok=True)
     rows, histories = [], {}
     for r in range(args.rounds):
@@ -202,16 +205,30 @@ def main(argv=None):
         table.loc[i, "t_common_nondim"] = t_common[i]
         table.loc[i, "error_front_rms_common"] = common.get("error_front_rms", math.nan)
         table.loc[i, "error_front_rms_mm_common"] = common.get("error_front_rms_mm", math.nan)
+    # the time to the common end: where a run stopped early, sphflow runs again (as many
+    # rounds) to that T, so that the ratio compares the two codes' times to the same T;
+    # PySPH's runs keep their own (each stopped at, or within a step of, that end)
+    table["wall_time_common_s"] = table["wall_time_s"]
+    for k in ks:
+        tc = float(table.loc[table["k"] == k, "t_final_nondim"].min())
+        mine = table.index[(table["k"] == k) & (table["code"] == "sphflow")]
+        if tc >= args.t_end - 1e-6 or not len(mine):
+            continue
+        for i in mine:
+            row, _ = run_sphflow(args.out, k, args.threads, tc, sub="sphflow_common")
+            table.loc[i, "wall_time_common_s"] = row["wall_time_s"]
+            print(f"L/dx {k:4d} sphflow to the common end T = {tc:.3f}: "
+                  f"{row['wall_time_s']:.1f} s", flush=True)
     table.to_csv(args.out / "compare.csv", index=False)
     table[table["code"] != "sphflow"].to_csv(args.out / "peer.csv", index=False)
     subprocess.run([str(Path(sys.executable).with_name("sphflow-analyze")), "error",
                     str(args.out / "sphflow"), "--error", "error_front_rms", "--peer",
                     str(args.out / "peer.csv")], check=True)
     med = table.groupby(["k", "code"]).median(numeric_only=True).unstack("code")
-    print("\nmedians: loop s; front error against KO and MM to the common end T; the time "
-          "ratio PySPH / sphflow")
+    print("\nmedians: loop s to the common end T; front error against KO and MM to it; the "
+          "time ratio PySPH / sphflow")
     for k in ks:
-        t, e, m = (med.loc[k, col] for col in ("wall_time_s", "error_front_rms_common",
+        t, e, m = (med.loc[k, col] for col in ("wall_time_common_s", "error_front_rms_common",
                                                "error_front_rms_mm_common"))
         failed = (table["k"] == k) & ~table["status"].str.startswith("completed")
         print(f"L/dx {k} (to T = {med.loc[k, 't_common_nondim'].min():.3f}): PySPH "
