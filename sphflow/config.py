@@ -288,8 +288,10 @@ def _number(key, value, allowed, low=None, high=None, low_open=False, integer=Fa
 
 
 def _choice(key, value, choices):
+    """``value`` if it is one of ``choices`` (None among them reads "null"), else ConfigError."""
     if value not in choices:
-        raise ConfigError(key, value, "one of " + ", ".join(choices))
+        raise ConfigError(key, value, "one of " + ", ".join(
+            "null" if c is None else c for c in choices))
     return value
 
 
@@ -321,10 +323,7 @@ def validate(cfg) -> RunSpec:
         if key in ("gravity", "gauges"):
             continue
         if key in SCENE_CHOICES:
-            choices = SCENE_CHOICES[key]
-            if value not in choices:
-                raise ConfigError(f"scene.{key}", value, "one of " + ", ".join(
-                    "null" if c is None else c for c in choices))
+            _choice(f"scene.{key}", value, SCENE_CHOICES[key])
             continue
         low, high, low_open, high_open, what = SCENE_RULES.get(key, _POSITIVE)
         value = _number(f"scene.{key}", value, what, low, high, low_open=low_open)
@@ -366,15 +365,13 @@ def validate(cfg) -> RunSpec:
     wall_alpha = _number("solver.wall_alpha", s.wall_alpha, "a number from 0 to 10 (or null: "
                          "solver.alpha)", 0.0, 10.0, optional=True)
     wall_alpha = alpha if wall_alpha is None else wall_alpha
-    wall_viscosity = s.wall_viscosity
+    wall_viscosity = _choice("solver.wall_viscosity", s.wall_viscosity,
+                             WALL_VISCOSITIES + (None,))
     if wall_viscosity is None:  # the scene's; recorded as such, so a checkpoint holds it
         from .scenes import get_class
 
         wall_viscosity = get_class(cfg.scene._target_).wall_viscosity
         cfg = OmegaConf.merge(cfg, {"solver": {"wall_viscosity": wall_viscosity}})
-    elif wall_viscosity not in WALL_VISCOSITIES:
-        raise ConfigError("solver.wall_viscosity", wall_viscosity,
-                          "one of " + ", ".join(WALL_VISCOSITIES) + " or null (the scene's)")
     delta = _number("solver.delta", s.delta, "a number from 0 to 1 (0: off)", 0.0, 1.0)
     rho0 = _number("solver.rho0", s.rho0, "a positive density in kg/m^3", 0.0, low_open=True)
     parallel = _choice("solver.parallel", s.parallel, PARALLEL_NAMES)
