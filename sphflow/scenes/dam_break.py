@@ -143,13 +143,20 @@ class DamBreakBuchner(DamBreak):
         return out
 
 
+def gauge_arrival(T, p):
+    """The arrival time of a P1 history (p / rho g H against T): the first T >= 2 where p is
+    above 0.1; NaN if it never is."""
+    T, p = np.asarray(T), np.asarray(p)
+    wet = np.flatnonzero((T >= 2.0) & (p > 0.1))
+    return float(T[wet[0]]) if wet.size else float("nan")
+
+
 def _features(T, p):
     """Arrival time, first peak, plateau and second peak of a P1 history (p / rho g H)."""
     T, p = np.asarray(T), np.asarray(p)
-    wet = np.flatnonzero((T >= 2.0) & (p > 0.1))
     first = (T >= 2.0) & (T < 3.3)
     plateau = (T >= 3.3) & (T <= 5.0)
     second = (T > 5.0) & (T <= 7.0)
-    return {"arrival": float(T[wet[0]]) if wet.size else float("nan"),
+    return {"arrival": gauge_arrival(T, p),
             "first_peak": float(p[first].max()), "plateau": float(p[plateau].mean()),
             "second_peak": float(p[second].max())}

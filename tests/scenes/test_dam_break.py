@@ -83,6 +83,8 @@ def test_free_slip_walls_bring_buchner_s_front_to_the_gauge_on_time(spec_for, tm
     """At ~2,000 particles the walls' friction (``full``) delays P1's rise (at 0.2 H) to
     T = 3.01 against the data's 2.49; free slip (the scene's default) brings it to 2.64
     (measured): within 10%, and at least 0.2 earlier."""
+    from sphflow.scenes.dam_break import gauge_arrival
+
     arrival = {}
     for walls in ("full", "normal"):
         spec = spec_for("scene=dam_break_buchner", "size=tiny", "t_end=0.75",
@@ -93,7 +95,6 @@ def test_free_slip_walls_bring_buchner_s_front_to_the_gauge_on_time(spec_for, tm
             assert s.attrs["wall_viscosity"] == walls
             T = s.t.values / np.sqrt(0.6 / 9.81)
             p = s.gauge_p.sel(gauge="P1").values / (1000.0 * 9.81 * 0.6)
-        wet = np.flatnonzero((T >= 2.0) & (p > 0.1))
-        arrival[walls] = T[wet[0]] if wet.size else np.inf
+        arrival[walls] = np.nan_to_num(gauge_arrival(T, p), nan=np.inf)  # never: latest
     assert abs(arrival["normal"] / 2.49148 - 1.0) < 0.10, arrival
     assert arrival["full"] > arrival["normal"] + 0.2, arrival
