@@ -210,10 +210,10 @@ def main(argv=None):
     # PySPH's runs keep their own (each stopped at, or within a step of, that end)
     table["wall_time_common_s"] = table["wall_time_s"]
     for k in ks:
-        tc = float(table.loc[table["k"] == k, "t_final_nondim"].min())
         mine = table.index[(table["k"] == k) & (table["code"] == "sphflow")]
-        if tc >= args.t_end - 1e-6 or not len(mine):
+        if not len(mine) or t_common[mine[0]] >= args.t_end - 1e-6:
             continue
+        tc = float(t_common[mine[0]])
         for i in mine:
             row, _ = run_sphflow(args.out, k, args.threads, tc, sub="sphflow_common")
             table.loc[i, "wall_time_common_s"] = row["wall_time_s"]
