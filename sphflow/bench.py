@@ -95,11 +95,11 @@ class Case:
 
             st, p = self.stepper, self.params
             g = st.grid
-            rows = strips.strip_rows(p.strip_factor)
-            cols = g.nx if p.parallel == "strips" else p.block_width
+            rows = strips.strip_rows(p.strip_factor, g.reach)
+            cols = g.nx if p.parallel == "strips" else p.block_width * g.reach
             orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
             pairs = np.zeros(counts.sum(), dtype=np.int64)
-            strips.block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, p.h, rows, cols, pairs)
+            strips.block_pairs(st.f, st.ik, st.cell_start, g, p.h, rows, cols, pairs)
             weights = np.zeros_like(pairs)
             strips.block_weights(st.ik, st.cell_start, g.nx, g.ny, rows, cols, weights)
             self._block_work = (pairs, weights, orders, counts,

@@ -11,7 +11,7 @@ fraction under negative pressure. Distances are in units of the run's dx.
 import numba as nb
 import numpy as np
 
-from ..core.cells import Grid, cell_of, counting_sort, row_span
+from ..core.cells import Grid, cell_of, counting_sort, row_span, stencil_rows
 from ..core.fields import FLUID
 
 CLUMPED = 0.7  # nearest fluid neighbour closer than this many dx: paired or clumped
@@ -30,7 +30,7 @@ def nearest_distance(x, y, cell):
     inv = 1.0 / cell
     nx = int((x.max() - x0) * inv) + 1
     ny = int((y.max() - y0) * inv) + 1
-    grid = Grid(nx, ny, x0, y0, cell, inv)
+    grid = Grid(nx, ny, x0, y0, cell, inv, 1)
     keys = np.empty(n, dtype=np.int64)
     for i in range(n):
         cx, cy = cell_of(x[i], y[i], grid)
@@ -41,8 +41,9 @@ def nearest_distance(x, y, cell):
     for i in range(n):
         cy, cx = divmod(keys[i], nx)
         best = np.inf
-        for ry in range(max(cy - 1, 0), min(cy + 2, ny)):
-            j0, j1 = row_span(start, nx, ry, cx)
+        ry0, ry1 = stencil_rows(cy, grid)
+        for ry in range(ry0, ry1):
+            j0, j1 = row_span(start, grid, ry, cx)
             for k in range(j0, j1):
                 j = order[k]
                 if j != i:

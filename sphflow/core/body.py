@@ -13,7 +13,7 @@ import math
 import numba as nb
 import numpy as np
 
-from .cells import cell_of, row_span
+from .cells import cell_of, row_span, stencil_rows
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, TR, U, V, X, Y
 from .rates import pair_loop, pair_terms
 
@@ -58,7 +58,6 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
     pr = w[PR]
     tr = w[TR]
     lc = pair_loop(c)
-    ncx = grid.nx
     for i in nb.prange(x.size):
         out[0, i] = 0.0
         out[1, i] = 0.0
@@ -69,8 +68,9 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
         cx, cy = cell_of(xi, yi, grid)
         fx = 0.0
         fy = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0, j1 = row_span(cell_start, ncx, ry, cx)
+        ry0, ry1 = stencil_rows(cy, grid)
+        for ry in range(ry0, ry1):
+            j0, j1 = row_span(cell_start, grid, ry, cx)
             for j in range(j0, j1):
                 if kind[j] != FLUID:
                     continue

@@ -1,10 +1,14 @@
 """Cell-linked-list neighbour search by counting sort.
 
-The domain box is cut into square cells of the kernel support (2h). Every step the particles
-are counting-sorted by cell (a stable sort, so the order never depends on the thread count) and
-all per-particle fields are gathered into the new order, so that the particles of one cell, and
-of one row of three neighbouring cells, sit next to each other in memory. ``cell_start[c]`` is
-the first sorted index of cell c; cell c holds ``cell_start[c] : cell_start[c + 1]``.
+The domain box is cut into square cells of half the kernel support (h; ``REACH`` = 2 cells per
+support radius 2h), so that a particle's neighbours lie in the 5 x 5 cells around its own: 25 h^2
+of candidates for the support's 4 pi h^2, where cells of 2h and their 3 x 3 stencil give 36 h^2.
+Every step the particles are counting-sorted by cell (a stable sort, so the order never depends
+on the thread count) and all per-particle fields are gathered into the new order, so that the
+particles of one cell, and of one row of ``2 REACH + 1`` neighbouring cells, sit next to each
+other in memory. ``cell_start[c]`` is the first sorted index of cell c; cell c holds
+``cell_start[c] : cell_start[c + 1]``. A grid carries its ``reach`` (cells per support radius):
+``stencil_rows`` and ``row_span`` give a point's stencil for any reach.
 
 After the first sort the particles are nearly in order, and each moves less than a cell between
 sorts (the stability guard stops a run whose particles jump further), so ``sort_by_bands``
@@ -13,8 +17,8 @@ its old rows and the rows next to it. It produces exactly the order of the seria
 any number of bands, and falls back to it when a particle jumped further.
 
 Particles outside the box are clamped into the edge cells. Clamping maps cells that differ by at
-most one to cells that differ by at most one, so neighbour lists stay exact; it only costs
-distance checks if many particles leave the box.
+most ``reach`` to cells that differ by at most ``reach``, so neighbour lists stay exact; it only
+costs distance checks if many particles leave the box.
 """
 
 from collections import namedtuple
@@ -24,19 +28,30 @@ import numpy as np
 
 from .fields import X, Y
 
+# cells per support radius of the solver's grid: cells of h for the support 2h. Measured on
+# developed flows (2 cores, strips, the pair loop alone): 17% less time than cells of 2h on
+# the 25 deg entry at 51,755 particles, 10% on the dam break at 51,807 and on the entry at
+# 400,000 (RESULTS, "Cells of h").
+REACH = 2
 
-class Grid(namedtuple("Grid", "nx ny x0 y0 size inv_size")):
-    """Cell grid over a fixed box: cell counts, origin, cell size and its inverse. A named
-    tuple, so compiled loops take the whole grid as one argument and read it by name."""
+
+class Grid(namedtuple("Grid", "nx ny x0 y0 size inv_size reach")):
+    """Cell grid over a fixed box: cell counts, origin, cell size and its inverse, and the
+    reach, the cells a point's neighbourhood spans on each side of its own cell (the search
+    radius over the cell size). A named tuple, so compiled loops take the whole grid as one
+    argument and read it by name."""
 
     __slots__ = ()
 
     @classmethod
-    def over(cls, xmin, ymin, xmax, ymax, cell_size):
-        """The grid of cells of ``cell_size`` covering the box [xmin, xmax] x [ymin, ymax]."""
+    def over(cls, xmin, ymin, xmax, ymax, radius, reach=1):
+        """The grid of cells of ``radius / reach`` covering the box [xmin, xmax] x
+        [ymin, ymax], for neighbours within ``radius``."""
+        cell_size = radius / reach
         nx = max(1, int(np.ceil((xmax - xmin) / cell_size)))
         ny = max(1, int(np.ceil((ymax - ymin) / cell_size)))
-        return cls(nx, ny, float(xmin), float(ymin), float(cell_size), 1.0 / cell_size)
+        return cls(nx, ny, float(xmin), float(ymin), float(cell_size), 1.0 / cell_size,
+                   int(reach))
 
     @property
     def ncells(self):
@@ -52,11 +67,19 @@ def cell_of(x, y, grid):
 
 
 @nb.njit(inline="always", cache=True)
-def row_span(cell_start, ncx, ry, cx):
-    """Sorted-index range [j0, j1) of the cells cx - 1 .. cx + 1 of row ry (one contiguous
-    range of memory); loop ry over cy - 1 .. cy + 1 for the full 3 x 3 stencil."""
-    row = ry * ncx
-    return cell_start[row + max(cx - 1, 0)], cell_start[row + min(cx + 1, ncx - 1) + 1]
+def stencil_rows(cy, grid):
+    """The rows ry0:ry1 of the stencil of a point in row cy: cy - reach .. cy + reach, within
+    the grid."""
+    return max(cy - grid.reach, 0), min(cy + grid.reach + 1, grid.ny)
+
+
+@nb.njit(inline="always", cache=True)
+def row_span(cell_start, grid, ry, cx):
+    """Sorted-index range [j0, j1) of the cells cx - reach .. cx + reach of row ry (one
+    contiguous range of memory); loop ry over ``stencil_rows`` for the whole stencil."""
+    row = ry * grid.nx
+    return (cell_start[row + max(cx - grid.reach, 0)],
+            cell_start[row + min(cx + grid.reach, grid.nx - 1) + 1])
 
 
 @nb.njit(parallel=True, cache=True)

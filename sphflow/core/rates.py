@@ -41,7 +41,7 @@ from collections import namedtuple
 
 import numba as nb
 
-from .cells import cell_of, row_span
+from .cells import cell_of, row_span, stencil_rows
 from .eos import density, pressure
 from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, WALL, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
@@ -174,8 +174,9 @@ def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, 
     cx, cy = cell_of(xi, yi, grid)
     sw = 0.0
     sp = 0.0
-    for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-        j0, j1 = row_span(cell_start, grid.nx, ry, cx)
+    ry0, ry1 = stencil_rows(cy, grid)
+    for ry in range(ry0, ry1):
+        j0, j1 = row_span(cell_start, grid, ry, cx)
         for j in range(j0, j1):
             if kind[j] != FLUID:
                 continue
@@ -237,7 +238,6 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
     pr = w[PR]
     tr = w[TR]
     lc = pair_loop(c)
-    ncx = grid.nx
     supp2 = lc.supp2
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
@@ -257,8 +257,9 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
         cgx = 0.0
         cgy = 0.0
         cdiv = 0.0
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0, j1 = row_span(cell_start, ncx, ry, cx)
+        ry0, ry1 = stencil_rows(cy, grid)
+        for ry in range(ry0, ry1):
+            j0, j1 = row_span(cell_start, grid, ry, cx)
             for j in range(j0, j1):
                 dx = xi - x[j]
                 dy = yi - y[j]
@@ -349,8 +350,9 @@ def neighbour_count(f, ik, cell_start, grid, h, counts):
             continue
         cx, cy = cell_of(x[i], y[i], grid)
         c = 0
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0, j1 = row_span(cell_start, grid.nx, ry, cx)
+        ry0, ry1 = stencil_rows(cy, grid)
+        for ry in range(ry0, ry1):
+            j0, j1 = row_span(cell_start, grid, ry, cx)
             for j in range(j0, j1):
                 if j != i and (x[i] - x[j]) ** 2 + (y[i] - y[j]) ** 2 < supp2:
                     c += 1

@@ -38,7 +38,7 @@ import math
 
 import numba as nb
 
-from .cells import cell_of, row_span
+from .cells import cell_of, row_span, stencil_rows
 from .fields import FLUID, KIND, M, RHO, U, V, X, Y
 from .kernels import SUPPORT, kernel_w
 
@@ -99,8 +99,9 @@ def surface_normal(f, ik, cell_start, grid, kernel, inv_h, supp2, work, i):
     cx, cy = cell_of(xi, yi, grid)
     gx = 0.0
     gy = 0.0
-    for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-        j0, j1 = row_span(cell_start, grid.nx, ry, cx)
+    ry0, ry1 = stencil_rows(cy, grid)
+    for ry in range(ry0, ry1):
+        j0, j1 = row_span(cell_start, grid, ry, cx)
         for j in range(j0, j1):
             if kind[j] != FLUID:
                 continue

@@ -64,7 +64,7 @@ class Params:
     cfl: float
     parallel: str  # gather | strips | blocks
     strip_factor: float
-    block_width: int  # blocks: cell columns per block (>= 2)
+    block_width: int  # blocks: columns of 2h per block (>= 2)
     tensile: float  # artificial stress coefficient eps (Monaghan 2000); 0 = off
     shifting: float  # particle shifting coefficient C (core.shifting); 0 = off
     shifting_speed: str  # local (each particle's |u|) | max (the flow's largest, Sun et al.)
@@ -97,7 +97,7 @@ class Stepper:
             self.f[row] = val
         self.ik[KIND] = kind
         self.ik[PID] = np.arange(n)
-        self.grid = cells.Grid.over(*box, SUPPORT * params.h)
+        self.grid = cells.Grid.over(*box, SUPPORT * params.h, cells.REACH)
         self.keys = np.zeros(n, dtype=np.int64)
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
@@ -144,14 +144,15 @@ class Stepper:
             self._apply_shift = specialise(shifting.apply_shift, (self.f, self.ik, self.shift),
                                            ())
         g = self.grid
-        rows = strips.strip_rows(params.strip_factor)
+        rows = strips.strip_rows(params.strip_factor, g.reach)
         if params.parallel == "strips":  # the strips loop also takes the rows per strip
             self._rate_extra = (rows, strips.strip_orders(g.ny, rows))
             kernel = strips.fluid_rates_strips
         elif params.parallel == "blocks":  # and its blocks, their weights and shares
-            cols = params.block_width
-            if cols < 2:
-                raise ValueError(f"Params.block_width must be at least 2 (got {cols})")
+            if params.block_width < 2:
+                raise ValueError(f"Params.block_width must be at least 2 (got "
+                                 f"{params.block_width})")
+            cols = params.block_width * g.reach  # block_width counts columns of 2h
             orders, counts = strips.block_orders(g.nx, g.ny, rows, cols)
             weights = np.zeros(counts.sum(), dtype=np.int64)  # one per block
             cuts = np.zeros((4, numba.config.NUMBA_NUM_THREADS + 1), dtype=np.int64)

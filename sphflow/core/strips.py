@@ -1,23 +1,27 @@
 """The seed paper's strip decomposition: every pair computed once and applied to both particles.
 
-The cell grid (cells of the support 2h) is cut into horizontal strips of ``rows`` cell rows,
-height H = 2h rows > 2 s h for the strip factor s (rows = floor(s) + 1). A particle in cell
-(cx, cy) takes its pairs from the half stencil: the later particles of its own cell, the cell to
-its right and the three cells of the row above. So a strip writes only to its own rows and to
-the first row of the strip above it. Strips of even index run in parallel first, then the odd
-ones: two strips running at once are two strips apart and never write the same particle, and
-every particle receives its contributions in a fixed order (its lower neighbour strip first,
-then its own), so results do not depend on the number of threads. Each strip is done by one
-thread in grid order (rows bottom-up, cells left to right, particles in sorted order).
+The cell grid (cells of h, ``reach`` = 2 cells per support radius 2h: ``cells.REACH``) is cut
+into horizontal strips of ``rows`` cell rows, of height H = (floor(s) + 1) 2h > 2 s h for the
+strip factor s (rows = reach (floor(s) + 1)). A particle in cell (cx, cy) takes its pairs from
+the half stencil: the later particles of its own cell, the ``reach`` cells to its right and the
+2 reach + 1 cells (cx - reach .. cx + reach) of each of the ``reach`` rows above. So a strip
+writes only to its own rows and to the first ``reach`` rows of the strip above it. Strips of
+even index run in parallel first, then the odd ones: two strips running at once are two strips
+apart and never write the same particle, and every particle receives its contributions in a
+fixed order (its lower neighbour strip first, then its own), so results do not depend on the
+number of threads. Each strip is done by one thread in grid order (rows bottom-up, cells left
+to right, particles in sorted order). The seed paper's cells are of 2h (reach 1): the same
+loop, with about 1.4 times the candidates of cells of h.
 
-``blocks`` cuts each strip further into blocks of ``cols`` cell columns (cols >= 2) and runs
-four colours, (even row of blocks, even column), (even, odd), (odd, even), (odd, odd). A block
-writes to its own cells, the column to its right and the row above (one column wider on each
-side), so two blocks of one colour, at least one block apart in x or in y, never write the same
-particle. The colours run in that fixed order, so the results do not depend on the thread count
-either. With one block per strip (cols >= the grid's columns) this is the strip loop exactly;
-with more, each colour has about ``ncx / (2 cols)`` times as many independent pieces of work,
-which is what many threads need on a low, wide scene.
+``blocks`` cuts each strip further into blocks of ``cols`` cell columns (cols >= 2 reach: the
+``solver.block_width`` columns of 2h) and runs four colours, (even row of blocks, even column),
+(even, odd), (odd, even), (odd, odd). A block writes to its own cells, the ``reach`` columns to
+its right and the ``reach`` rows above (``reach`` columns wider on each side), so two blocks of
+one colour, at least one block apart in x or in y, never write the same particle. The colours
+run in that fixed order, so the results do not depend on the thread count either. With one
+block per strip (cols >= the grid's columns) this is the strip loop exactly; with more, each
+colour has about ``ncx / (2 cols)`` times as many independent pieces of work, which is what
+many threads need on a low, wide scene.
 
 Same equations as ``rates.fluid_rates``; only fluid particles receive rates (walls and bodies
 contribute to them). The layout depends only on the grid, never on the thread count.
@@ -35,9 +39,11 @@ from .kernels import SUPPORT
 from .rates import concentration_weight, pair_loop, pair_terms
 
 
-def strip_rows(strip_factor):
-    """Cell rows per strip for the strip factor s: the least whole number above s."""
-    return int(math.floor(strip_factor)) + 1
+def strip_rows(strip_factor, reach=1):
+    """Cell rows per strip for the strip factor s on a grid of ``reach`` cells per support
+    radius 2h: the least whole number above s, times the reach (the strips are
+    (floor(s) + 1) 2h high for any reach)."""
+    return (int(math.floor(strip_factor)) + 1) * reach
 
 
 def block_orders(ncx, ncy, rows, cols):
@@ -197,18 +203,22 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
 
 
 @nb.njit(inline="always", cache=True)
-def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel, use_delta,
+def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, kernel, use_delta,
                 tensile, walls, shifting, conc):
     """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
-    run's ``Constants`` c. (The loop's ``PairLoop`` is derived here, inside the parallel loop:
-    passed into it from outside, the blocks loop measured 3-5% slower.)"""
+    run's ``Constants`` c and the grid's ``reach``. (The loop's ``PairLoop`` is derived here,
+    inside the parallel loop: passed into it from outside, the blocks loop measured 3-5%
+    slower.)"""
     kind = ik[KIND]
     lc = pair_loop(c)
     for cy in range(cy0, cy1):
         row = cy * ncx
         for cx in range(cx0, cx1):
             c = row + cx
-            right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            right_end = cell_start[row + min(cx + reach, ncx - 1) + 1]
+            x_lo = max(cx - reach, 0)
+            x_hi = min(cx + reach, ncx - 1) + 1
+            y_hi = min(cy + reach + 1, ncy)
             for i in range(cell_start[c], cell_start[c + 1]):
                 ki = kind[i]
                 xi = f[X, i]
@@ -221,9 +231,8 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel, u
                 for j in range(i + 1, right_end):
                     _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
                           use_delta, tensile, walls, shifting, conc)
-                if cy + 1 < ncy:
-                    j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
-                    for j in range(j0, j1):
+                for ry in range(cy + 1, y_hi):
+                    for j in range(cell_start[ry * ncx + x_lo], cell_start[ry * ncx + x_hi]):
                         _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
                               use_delta, tensile, walls, shifting, conc)
 
@@ -260,8 +269,9 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         # the height; which thread takes which strip never changes the result
         for k in nb.prange(count):
             s = 2 * orders[colour, k] + colour
-            _cell_block(f, w, ik, cell_start, ncx, ncy, s * rows, min((s + 1) * rows, ncy), 0,
-                        ncx, c, kernel, use_delta, tensile, walls, shifting, conc)
+            _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, s * rows,
+                        min((s + 1) * rows, ncy), 0, ncx, c, kernel, use_delta, tensile, walls,
+                        shifting, conc)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -284,8 +294,8 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         for t in nb.prange(threads):
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
-                _cell_block(f, w, ik, cell_start, ncx, ncy, cy0, cy1, cx0, cx1, c, kernel,
-                            use_delta, tensile, walls, shifting, conc)
+                _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
+                            kernel, use_delta, tensile, walls, shifting, conc)
 
 
 @nb.njit(inline="always", cache=True)
@@ -299,10 +309,11 @@ def _pairs_of(x, y, kind, i, j0, j1, supp2):
 
 
 @nb.njit(cache=True)
-def block_pairs(f, ik, cell_start, ncx, ncy, h, rows, cols, out):
+def block_pairs(f, ik, cell_start, grid, h, rows, cols, out):
     """Pairs within the support, with at least one fluid particle, that each block's loop
     computes (its work; ``out[b]`` for the flat block index b). Counting, not timing: this
     says how evenly a layout can share out the pair loop."""
+    ncx, ncy, reach = grid.nx, grid.ny, grid.reach
     kind = ik[KIND]
     x = f[X]
     y = f[Y]
@@ -314,11 +325,11 @@ def block_pairs(f, ik, cell_start, ncx, ncy, h, rows, cols, out):
         for cx in range(ncx):
             b = (cy // rows) * nbx + cx // cols
             c = row + cx
-            right_end = cell_start[row + min(cx + 1, ncx - 1) + 1]
+            right_end = cell_start[row + min(cx + reach, ncx - 1) + 1]
             for i in range(cell_start[c], cell_start[c + 1]):
                 out[b] += _pairs_of(x, y, kind, i, i + 1, right_end, supp2)
-                if cy + 1 < ncy:
-                    j0, j1 = row_span(cell_start, ncx, cy + 1, cx)
+                for ry in range(cy + 1, min(cy + reach + 1, ncy)):
+                    j0, j1 = row_span(cell_start, grid, ry, cx)
                     out[b] += _pairs_of(x, y, kind, i, j0, j1, supp2)
 
 

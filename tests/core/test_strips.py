@@ -88,7 +88,7 @@ def test_block_weights_and_pairs_count_what_the_loop_sees():
     fluid = st.ik[KIND] == FLUID
     assert weights.sum() == fluid.sum()
     pairs = np.zeros(nblocks, dtype=np.int64)
-    block_pairs(st.f, st.ik, st.cell_start, g.nx, g.ny, st.params.h, rows, cols, pairs)
+    block_pairs(st.f, st.ik, st.cell_start, g, st.params.h, rows, cols, pairs)
     x, y = st.f[X], st.f[Y]
     r2 = (x[:, None] - x[None, :]) ** 2 + (y[:, None] - y[None, :]) ** 2
     near = np.triu(r2 < (2.0 * st.params.h) ** 2, 1) & (fluid[:, None] | fluid[None, :])
