@@ -48,8 +48,9 @@ hydra:
       (double|single), output.compression (0-9).
       Named sweeps: sphflow +experiment=speedup|deadrise|convergence|convergence_scale|
         stability|remedies|cfl
-      Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl, solver.c0_factor,
-      solver.c0, solver.alpha, solver.delta, solver.tensile, solver.shifting,
+      Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl,
+      solver.cfl_speed (relative|absolute), solver.c0_factor, solver.c0, solver.alpha,
+      solver.wall_alpha, solver.wall_viscosity (full|normal|null), solver.delta, solver.tensile, solver.shifting,
       solver.shifting_speed (local|max), solver.rho0,
       solver.parallel (strips|gather|blocks), solver.strip_factor, solver.block_width.
       Files and their variables: README.

@@ -24,6 +24,7 @@ MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
 PARALLEL_NAMES = ("gather", "strips", "blocks")
 SHIFTING_SPEEDS = ("local", "max")
+CFL_SPEEDS = ("relative", "absolute")
 WALL_VISCOSITIES = ("full", "normal")
 PRECISION_NAMES = ("double", "single")  # particles.nc: float64 | float32
 PROGRESS_MODES = ("auto", "bar", "log", "off")
@@ -73,6 +74,7 @@ class SolverConf:
     kernel: str = MISSING  # wendland | cubic
     h_dx: float = MISSING
     cfl: float = MISSING
+    cfl_speed: str = MISSING  # relative (c0 + max mu_ij) | absolute (c0 + max(|v|, mu_ij))
     c0_factor: float = MISSING  # c0 = c0_factor * the scene's reference speed
     c0: Optional[float] = MISSING  # m/s; overrides c0_factor when set
     alpha: float = MISSING  # Monaghan artificial viscosity
@@ -248,6 +250,7 @@ class RunSpec:
     kernel: str
     h_dx: float
     cfl: float
+    cfl_speed: str
     c0_factor: float
     c0: Optional[float]
     alpha: float
@@ -357,6 +360,7 @@ def validate(cfg) -> RunSpec:
     h_dx = _number("solver.h_dx", s.h_dx, "a number from 1.0 to 2.5", 1.0, 2.5)
     cfl = _number("solver.cfl", s.cfl, "a number in (0, 4] (0.2-0.3 is safe)", 0.0, 4.0,
                   low_open=True)
+    cfl_speed = _choice("solver.cfl_speed", s.cfl_speed, CFL_SPEEDS)
     c0_factor = _number("solver.c0_factor", s.c0_factor, "a number from 1 to 1000", 1.0,
                         1000.0)
     c0 = _number("solver.c0", s.c0, "a positive speed in m/s (or null: c0_factor times the "
@@ -399,7 +403,7 @@ def validate(cfg) -> RunSpec:
         gravity=bool(scene.gravity), size=size,
         n_target=n_target, threads=threads, t_end=t_end, output_dt=output_dt,
         series_stride=stride, progress=progress, kernel=kernel, h_dx=h_dx, cfl=cfl,
-        c0_factor=c0_factor, c0=c0, alpha=alpha, wall_alpha=wall_alpha,
+        cfl_speed=cfl_speed, c0_factor=c0_factor, c0=c0, alpha=alpha, wall_alpha=wall_alpha,
         wall_viscosity=wall_viscosity, delta=delta, rho0=rho0, parallel=parallel,
         strip_factor=strip_factor, block_width=block_width, tensile=tensile, shifting=shifting,
         shifting_speed=shifting_speed, guard=guard,
@@ -418,7 +422,8 @@ RESUMABLE_KEYS = ("threads", "t_end", "repeat", "resume", "output.progress",
 # a checkpoint whose config lacks one is read as having that value (preflight._physics_values)
 LATER_KEYS = {"solver.shifting": 0.0, "solver.shifting_speed": "local",
               "output.precision": "double", "output.compression": 0,
-              "solver.wall_alpha": None, "solver.wall_viscosity": "full"}
+              "solver.wall_alpha": None, "solver.wall_viscosity": "full",
+              "solver.cfl_speed": "absolute"}
 
 
 def physics_config(cfg):

@@ -134,7 +134,7 @@ def provenance(spec, plan, parts):
         "h": p.h, "c0": p.c0, "rho0": p.rho0, "gravity": -p.gy, "kernel": spec.kernel,
         "alpha": p.alpha, "wall_alpha": p.wall_alpha, "wall_viscosity": p.wall_viscosity,
         "delta": p.delta, "tensile": p.tensile, "shifting": p.shifting,
-        "shifting_speed": p.shifting_speed, "cfl": p.cfl,
+        "shifting_speed": p.shifting_speed, "cfl": p.cfl, "cfl_speed": p.cfl_speed,
         "parallel": p.parallel, "strip_factor": p.strip_factor, "block_width": p.block_width,
         "t_end": plan.t_end, "output_dt": plan.output_dt, "status": "running",
         "config": spec.config_yaml, **{k: float(v) for k, v in parts.info.items()},

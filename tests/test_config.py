@@ -45,6 +45,7 @@ def test_scene_names_come_from_conf():
     ("solver.c0=-3", "solver.c0"),
     ("solver.wall_alpha=-0.1", "solver.wall_alpha"),
     ("solver.wall_viscosity=slippy", "solver.wall_viscosity"),
+    ("solver.cfl_speed=fast", "solver.cfl_speed"),
     ("solver.parallel=blocks solver.block_width=1", "solver.block_width"),
     ("solver.block_width=100001", "solver.block_width"),
     ("output.progress=loud", "output.progress"),

@@ -1,7 +1,8 @@
 # Weakly-compressible SPH of the seed paper: continuity, momentum with Monaghan viscosity, Tait EOS.
 kernel: wendland   # wendland (Wendland C2) | cubic (cubic B-spline); support 2h
 h_dx: 1.3          # smoothing length over particle spacing
-cfl: 0.5           # dt = cfl * min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|)); 0.5: the errors of 0.25 in half the time (+experiment=cfl), half the stability limit (1.0-1.2)
+cfl: 0.5           # dt = cfl * min(h / (c0 + speed), sqrt(h / |a|)); 0.5: the errors of 0.25 in half the time (+experiment=cfl), half the stability limit (1.0-1.2)
+cfl_speed: relative  # the speed added to c0: relative (the pairs' largest approach max |mu_ij|, Monaghan 1992, DualSPHysics) | absolute (max(|v|, |mu_ij|), the rule before 2026-12-15)
 c0_factor: 10.0    # sound speed = c0_factor * the scene's reference speed
 c0: null           # explicit sound speed in m/s (overrides c0_factor)
 alpha: 0.1         # Monaghan artificial viscosity

@@ -62,6 +62,7 @@ class Params:
     gx: float
     gy: float
     cfl: float
+    cfl_speed: str  # relative (c0 + max mu_ij: the pairs') | absolute (c0 + max(|v|, mu_ij))
     parallel: str  # gather | strips | blocks
     strip_factor: float
     block_width: int  # blocks: columns of 2h per block (>= 2)
@@ -254,10 +255,16 @@ class Stepper:
         self.limits = rates.step_limits(self.f, self.w, self.ik, self.scratch)
 
     def next_dt(self):
-        """dt = CFL min(h / (c0 + max(|v|, |mu|)), sqrt(h / |a|)) from the last evaluation."""
+        """dt = CFL min(h / (c0 + max |mu_ij|), sqrt(h / |a|)) from the last evaluation, with
+        ``cfl_speed=relative``: the signal speed of the pairs, the sound speed plus their
+        largest approach h |v_ij . x_ij| / (r^2 + eta^2) (Monaghan 1992; DualSPHysics's
+        dt_cv), which a flow's motion as a whole does not change; with ``absolute`` (the rule
+        before 2026-12-15) c0 + max(|v|, |mu|), where the fastest particle's own speed counts
+        even when its neighbours move with it (a jet)."""
         p = self.params
         vmax, amax, mumax = self.limits
-        dt = p.h / (p.c0 + max(vmax, mumax))
+        speed = mumax if p.cfl_speed == "relative" else max(vmax, mumax)
+        dt = p.h / (p.c0 + speed)
         if amax > 0.0:
             dt = min(dt, np.sqrt(p.h / amax))
         return p.cfl * dt

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from sphflow.core import rates
-from sphflow.core.fields import FLUID, KIND, M, PID, RHO, X
+from sphflow.core.fields import FLUID, KIND, M, PID, RHO, U, X
 from sphflow.core.step import specialise
 from tests.helpers import cloud
 
@@ -55,6 +55,26 @@ def test_time_step_is_the_cfl_of_the_smallest_limit():
     st.f[RHO, 0] = np.nan  # a broken particle is the guard's business, not dt's
     st.prepare()
     assert np.isfinite(st.next_dt())
+
+
+def test_the_relative_time_step_does_not_see_a_uniform_translation():
+    # relative: c0 + the pairs' largest approach, which moving the whole cloud does not change;
+    # absolute: c0 + max(|v|, mu), which the translation's speed shrinks
+    dts = {}
+    for rule in ("relative", "absolute"):
+        for drift in (0.0, 10.0):
+            st = cloud(n_side=10, cfl_speed=rule)
+            st.f[U] += drift
+            st.prepare()
+            dts[rule, drift] = st.next_dt()
+            vmax, amax, mumax = st.limits
+            p = st.params
+            speed = mumax if rule == "relative" else max(vmax, mumax)
+            want = p.cfl * min(p.h / (p.c0 + speed), np.sqrt(p.h / amax))
+            assert dts[rule, drift] == pytest.approx(want, rel=1e-15)
+    assert dts["relative", 10.0] == pytest.approx(dts["relative", 0.0], rel=1e-9)
+    assert dts["absolute", 10.0] < 0.75 * dts["absolute", 0.0]
+    assert dts["relative", 0.0] >= dts["absolute", 0.0]
 
 
 def test_specialise_takes_the_literals_by_name():
