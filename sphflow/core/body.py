@@ -6,6 +6,11 @@ own acceleration at that particle), so the fluid sees it as a moving wall. The f
 on body particle b is the reaction of the same pair terms the fluid feels from b:
   F_b = -m_b sum_f m_f (p_b/rho_b^2 + p_f/rho_f^2 + Pi_bf) grad_b W_bf,
 so action equals reaction pair by pair. Scenes without a body never call anything here.
+
+The body's passes visit its particles only, through ``slots``: their sorted indices in
+increasing order, found once after each cell sort (``body_slots``: one parallel read of the
+kinds). The force, its totals (summed in that order, the sorted order) and the placement are
+then the work of the body's few thousand particles, not of a pass over all of them.
 """
 
 import math
@@ -19,18 +24,37 @@ from .rates import pair_loop, pair_terms
 
 
 @nb.njit(parallel=True, cache=True)
-def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alpha):
-    """Position, velocity and acceleration of every body particle from the rigid motion of the
-    reference point (xc, yc) and rotation theta; (lx, ly) are body-frame offsets indexed by
-    ``pid - first``."""
+def mark_body(ik, first, slot_of):
+    """``slot_of[pid - first]``: the sorted index of every body particle."""
     kind = ik[KIND]
+    pid = ik[PID]
+    for i in nb.prange(kind.size):
+        if kind[i] == BODY:
+            slot_of[pid[i] - first] = i
+
+
+@nb.njit(cache=True)
+def slots_hold_the_body(ik, slots):
+    """Whether ``slots`` (strictly increasing, one per body particle) still point at body
+    particles only: then they are the body's slots in the current order."""
+    kind = ik[KIND]
+    for b in range(slots.size):
+        if kind[slots[b]] != BODY or (b > 0 and slots[b] <= slots[b - 1]):
+            return False
+    return True
+
+
+@nb.njit(parallel=True, cache=True)
+def place_body(f, ik, slots, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alpha):
+    """Position, velocity and acceleration of every body particle (at the sorted indices
+    ``slots``) from the rigid motion of the reference point (xc, yc) and rotation theta;
+    (lx, ly) are body-frame offsets indexed by ``pid - first``."""
     pid = ik[PID]
     c = math.cos(theta)
     s = math.sin(theta)
     w2 = omega * omega
-    for i in nb.prange(f.shape[1]):
-        if kind[i] != BODY:
-            continue
+    for b in nb.prange(slots.size):
+        i = slots[b]
         k = pid[i] - first
         rx = c * lx[k] - s * ly[k]
         ry = s * lx[k] + c * ly[k]
@@ -43,8 +67,9 @@ def place_body(f, ik, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alp
 
 
 @nb.njit(parallel=True, cache=True)
-def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
-    """Fluid force on every body particle into out[0] (x) and out[1] (y); zero elsewhere."""
+def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, out):
+    """Fluid force on every body particle (at the sorted indices ``slots``) into out[0, b] (x)
+    and out[1, b] (y), b its place in ``slots``."""
     kernel = nb.literally(kernel)
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
@@ -58,11 +83,8 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
     pr = w[PR]
     tr = w[TR]
     lc = pair_loop(c)
-    for i in nb.prange(x.size):
-        out[0, i] = 0.0
-        out[1, i] = 0.0
-        if kind[i] != BODY:
-            continue
+    for b in nb.prange(slots.size):
+        i = slots[b]
         xi = x[i]
         yi = y[i]
         cx, cy = cell_of(xi, yi, grid)
@@ -84,24 +106,22 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, out):
                                              tr[j], BODY, x[i], y[i], lc)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
-        out[0, i] = m[i] * fx
-        out[1, i] = m[i] * fy
+        out[0, b] = m[i] * fx
+        out[1, b] = m[i] * fy
 
 
 @nb.njit(cache=True)
-def body_totals(f, ik, out, xc, yc):
+def body_totals(f, slots, out, xc, yc):
     """Total force (Fx, Fy) and moment about (xc, yc) on the body, summed in the fixed sorted
-    order (serial, so independent of the thread count)."""
-    kind = ik[KIND]
+    order of ``slots`` (serial, so independent of the thread count)."""
     fx = 0.0
     fy = 0.0
     mz = 0.0
-    for i in range(f.shape[1]):
-        if kind[i] != BODY:
-            continue
-        fx += out[0, i]
-        fy += out[1, i]
-        mz += (f[X, i] - xc) * out[1, i] - (f[Y, i] - yc) * out[0, i]
+    for b in range(slots.size):
+        i = slots[b]
+        fx += out[0, b]
+        fy += out[1, b]
+        mz += (f[X, i] - xc) * out[1, b] - (f[Y, i] - yc) * out[0, b]
     return fx, fy, mz
 
 
@@ -129,17 +149,29 @@ class RigidBody:
         self._forces = None
 
     # positions -------------------------------------------------------------------------
+    def find_slots(self, stepper):
+        """The body particles' sorted indices in increasing order (``slots``), for the
+        stepper's current order."""
+        mark_body(stepper.ik, self.first, self._slot_of)
+        self.slots[:] = self._slot_of
+        self.slots.sort()
+
     def place(self, stepper):
+        if not slots_hold_the_body(stepper.ik, self.slots):  # the order changed outside a step
+            self.find_slots(stepper)
         x, y, th, u, v, om = self.state
         ax, ay, al = self.accel
-        place_body(stepper.f, stepper.ik, self.first, self.lx, self.ly, x, y, th, u, v, om,
-                   ax, ay, al)
+        place_body(stepper.f, stepper.ik, self.slots, self.first, self.lx, self.ly, x, y, th, u,
+                   v, om, ax, ay, al)
 
     def bind(self, stepper):
         """Compile the force pass for the stepper's arrays and place the particles."""
         from .step import specialise
 
-        self.out = np.zeros((2, stepper.n))
+        self.out = np.zeros((2, self.lx.size))
+        self._slot_of = np.zeros(self.lx.size, dtype=np.int64)
+        self.slots = np.zeros(self.lx.size, dtype=np.int64)
+        self.find_slots(stepper)
         self._forces = specialise(body_forces, self._force_args(stepper),
                                   ("kernel", "tensile", "walls"))
         self.place(stepper)
@@ -147,13 +179,15 @@ class RigidBody:
     def _force_args(self, stepper):
         return (stepper.f, stepper.w, stepper.ik, stepper.cell_start, stepper.grid,
                 stepper.constants, stepper.params.kernel, stepper.use_tensile, stepper.walls,
-                self.out)
+                self.slots, self.out)
 
     # dynamics --------------------------------------------------------------------------
     def evaluate(self, stepper):
-        """Fluid force and moment on the body at the current state, and its accelerations."""
+        """Fluid force and moment on the body at the current state (right after a cell sort:
+        the slots are found again), and its accelerations."""
+        self.find_slots(stepper)
         self._forces(*self._force_args(stepper))
-        fx, fy, mz = body_totals(stepper.f, stepper.ik, self.out, self.state[0], self.state[1])
+        fx, fy, mz = body_totals(stepper.f, self.slots, self.out, self.state[0], self.state[1])
         self.force[:] = (fx, fy, mz)
         if self.dof == "prescribed":
             self.accel[:] = 0.0
