@@ -27,7 +27,10 @@ times, each stopped at or just past that end.
 Writes ``OUT/compare.csv`` (one row per run), ``OUT/peer.csv`` (PySPH's rows, the peer CSV of
 ``sphflow-analyze error --peer``), the sphflow runs under ``OUT/sphflow/`` and PySPH's under
 ``OUT/pysph/``, then ``sphflow-analyze error OUT/sphflow --error error_front_rms --peer
-OUT/peer.csv`` (``OUT/sphflow/error_vs_time.png``), and prints the medians and their ratios.
+OUT/peer.csv`` (``OUT/sphflow/error_vs_time.png``: each run to its own end), and where some
+run stopped early the same figure to each resolution's common end
+(``OUT/sphflow_common/error_vs_time.png``, from the runs to that end and ``OUT/peer_common.csv``:
+the fair one), and prints the medians and their ratios.
 sphflow does not depend on PySPH: only this script runs it, in its own environment.
 """
 
@@ -157,6 +160,12 @@ def run_pysph(out, k, threads, t_nondim, python, timeout=None):
         (T, Z)
 
 
+def ks_complete(table, args):
+    """The resolutions whose common end is the full ``--t-end`` (no sphflow run again)."""
+    t_common = table.groupby("k")["t_final_nondim"].min()
+    return [k for k, t in t_common.items() if t >= args.t_end - 1e-6]
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("out", type=Path)
@@ -209,9 +218,10 @@ def main(argv=None):
     # rounds) to that T, so that the ratio compares the two codes' times to the same T;
     # PySPH's runs keep their own (each stopped at, or within a step of, that end)
     table["wall_time_common_s"] = table["wall_time_s"]
+    complete = ks_complete(table, args)
     for k in ks:
         mine = table.index[(table["k"] == k) & (table["code"] == "sphflow")]
-        if not len(mine) or t_common[mine[0]] >= args.t_end - 1e-6:
+        if not len(mine) or k in complete:
             continue
         tc = float(t_common[mine[0]])
         for i in mine:
@@ -220,10 +230,20 @@ def main(argv=None):
             print(f"L/dx {k:4d} sphflow to the common end T = {tc:.3f}: "
                   f"{row['wall_time_s']:.1f} s", flush=True)
     table.to_csv(args.out / "compare.csv", index=False)
-    table[table["code"] != "sphflow"].to_csv(args.out / "peer.csv", index=False)
-    subprocess.run([str(Path(sys.executable).with_name("sphflow-analyze")), "error",
-                    str(args.out / "sphflow"), "--error", "error_front_rms", "--peer",
-                    str(args.out / "peer.csv")], check=True)
+    peer = table[table["code"] != "sphflow"]
+    peer.to_csv(args.out / "peer.csv", index=False)
+    analyze = str(Path(sys.executable).with_name("sphflow-analyze"))
+    subprocess.run([analyze, "error", str(args.out / "sphflow"), "--error", "error_front_rms",
+                    "--peer", str(args.out / "peer.csv")], check=True)
+    rerun = sorted(set(table.loc[table["code"] == "sphflow", "k"]) - set(complete))
+    if rerun:  # the figure of the times and errors to each resolution's common end
+        common = peer.assign(wall_time_s=peer["wall_time_common_s"],
+                             error_front_rms=peer["error_front_rms_common"])
+        common.to_csv(args.out / "peer_common.csv", index=False)
+        own = table[(table["code"] == "sphflow") & ~table["k"].isin(rerun)]["path"]
+        subprocess.run([analyze, "error", str(args.out / "sphflow_common"), *own, "--error",
+                        "error_front_rms", "--peer", str(args.out / "peer_common.csv")],
+                       check=True)
     med = table.groupby(["k", "code"]).median(numeric_only=True).unstack("code")
     print("\nmedians: loop s to the common end T; front error against KO and MM to it; the "
           "time ratio PySPH / sphflow")

@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder,
-                                sort_by_bands)
+from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder, row_span,
+                                sort_by_bands, stencil_rows)
 from sphflow.core.fields import NF, NI, X, Y
 
 
@@ -37,23 +37,30 @@ def test_particles_outside_the_box_are_clamped_into_edge_cells():
     assert keys[2] == 2 * grid.nx + 2
 
 
-def test_three_by_three_cells_hold_every_neighbour():
+@pytest.mark.parametrize("reach", [1, 2, 3])
+def test_the_stencil_of_a_cell_holds_every_neighbour(reach):
+    # cells of radius / reach: the (2 reach + 1)^2 cells around a point's own, as the passes
+    # walk them (stencil_rows, row_span), hold every point within the radius, also for
+    # points clamped in from outside the box
     rng = np.random.default_rng(3)
     n = 800
     x, y = rng.uniform(-0.2, 1.2, n), rng.uniform(-0.2, 1.4, n)  # some outside the box
     radius = 0.1
-    grid = Grid.over(0, 0, 1, 1, radius)
+    grid = Grid.over(0, 0, 1, 1, radius, reach)
+    assert grid.size == pytest.approx(radius / reach) and grid.reach == reach
     keys, start, order = _sorted(x, y, grid)
     xs, ys = x[order], y[order]
     for i in range(0, n, 7):
         cx, cy = keys[order[i]] % grid.nx, keys[order[i]] // grid.nx
-        found = set()
-        for ry in range(max(cy - 1, 0), min(cy + 2, grid.ny)):
-            j0 = start[ry * grid.nx + max(cx - 1, 0)]
-            j1 = start[ry * grid.nx + min(cx + 1, grid.nx - 1) + 1]
-            found.update(range(j0, j1))
+        found = []
+        ry0, ry1 = stencil_rows(cy, grid)
+        assert (ry0, ry1) == (max(cy - reach, 0), min(cy + reach + 1, grid.ny))
+        for ry in range(ry0, ry1):
+            j0, j1 = row_span(start, grid, ry, cx)
+            found.extend(range(j0, j1))
+        assert len(found) == len(set(found))  # no candidate twice
         near = np.nonzero(np.hypot(xs - xs[i], ys - ys[i]) < radius)[0]
-        assert set(near) <= found
+        assert set(near) <= set(found)
 
 
 def test_reorder_gathers_every_field():

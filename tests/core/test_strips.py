@@ -20,6 +20,9 @@ def test_strip_height_exceeds_2sh():
     assert strip_rows(1.5) == 2 and strip_rows(1.0) == 2 and strip_rows(2.0) == 3
     for s in (1.0, 1.5, 2.7):
         assert strip_rows(s) * 2.0 > 2.0 * s  # H = rows * 2h > 2 s h
+        # on cells of h the same height in twice the rows: a strip still writes only to its
+        # own rows and to fewer rows of the strip above than that strip has
+        assert strip_rows(s, 2) == 2 * strip_rows(s) and strip_rows(s, 2) > 2
 
 
 def test_spread_order_visits_every_strip_once_and_shares_them_out_evenly():
