@@ -31,7 +31,7 @@ from .fields import X, Y
 # cells per support radius of the solver's grid: cells of h for the support 2h. Measured on
 # developed flows (2 cores, strips, the pair loop alone): 17% less time than cells of 2h on
 # the 25 deg entry at 51,755 particles, 10% on the dam break at 51,807 and on the entry at
-# 400,000 (RESULTS, "Cells of h").
+# 400,000 (RESULTS, "Cells of h and the pairs' signal speed").
 REACH = 2
 
 
