@@ -160,12 +160,6 @@ def run_pysph(out, k, threads, t_nondim, python, timeout=None):
         (T, Z)
 
 
-def ks_complete(table, args):
-    """The resolutions whose common end is the full ``--t-end`` (no sphflow run again)."""
-    t_common = table.groupby("k")["t_final_nondim"].min()
-    return [k for k, t in t_common.items() if t >= args.t_end - 1e-6]
-
-
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("out", type=Path)
@@ -218,11 +212,11 @@ def main(argv=None):
     # rounds) to that T, so that the ratio compares the two codes' times to the same T;
     # PySPH's runs keep their own (each stopped at, or within a step of, that end)
     table["wall_time_common_s"] = table["wall_time_s"]
-    complete = ks_complete(table, args)
-    for k in ks:
-        mine = table.index[(table["k"] == k) & (table["code"] == "sphflow")]
-        if not len(mine) or k in complete:
-            continue
+    sphflow_rows = table["code"] == "sphflow"
+    short = set(table.loc[sphflow_rows & (t_common < args.t_end - 1e-6), "k"])
+    rerun = [k for k in ks if k in short]  # the resolutions where some run stopped early
+    for k in rerun:
+        mine = table.index[(table["k"] == k) & sphflow_rows]
         tc = float(t_common[mine[0]])
         for i in mine:
             row, _ = run_sphflow(args.out, k, args.threads, tc, sub="sphflow_common")
@@ -235,12 +229,11 @@ def main(argv=None):
     analyze = str(Path(sys.executable).with_name("sphflow-analyze"))
     subprocess.run([analyze, "error", str(args.out / "sphflow"), "--error", "error_front_rms",
                     "--peer", str(args.out / "peer.csv")], check=True)
-    rerun = sorted(set(table.loc[table["code"] == "sphflow", "k"]) - set(complete))
     if rerun:  # the figure of the times and errors to each resolution's common end
         common = peer.assign(wall_time_s=peer["wall_time_common_s"],
                              error_front_rms=peer["error_front_rms_common"])
         common.to_csv(args.out / "peer_common.csv", index=False)
-        own = table[(table["code"] == "sphflow") & ~table["k"].isin(rerun)]["path"]
+        own = table[sphflow_rows & ~table["k"].isin(rerun)]["path"]
         subprocess.run([analyze, "error", str(args.out / "sphflow_common"), *own, "--error",
                         "error_front_rms", "--peer", str(args.out / "peer_common.csv")],
                        check=True)

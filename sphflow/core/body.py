@@ -8,9 +8,10 @@ on body particle b is the reaction of the same pair terms the fluid feels from b
 so action equals reaction pair by pair. Scenes without a body never call anything here.
 
 The body's passes visit its particles only, through ``slots``: their sorted indices in
-increasing order, found once after each cell sort (``body_slots``: one parallel read of the
-kinds). The force, its totals (summed in that order, the sorted order) and the placement are
-then the work of the body's few thousand particles, not of a pass over all of them.
+increasing order, found once after each cell sort (``RigidBody.find_slots``: one parallel read
+of the kinds, ``mark_body``). The force, its totals (summed in that order, the sorted order)
+and the placement are then the work of the body's few thousand particles, not of a pass over
+all of them.
 """
 
 import math
@@ -152,8 +153,7 @@ class RigidBody:
     def find_slots(self, stepper):
         """The body particles' sorted indices in increasing order (``slots``), for the
         stepper's current order."""
-        mark_body(stepper.ik, self.first, self._slot_of)
-        self.slots[:] = self._slot_of
+        mark_body(stepper.ik, self.first, self.slots)  # by particle, then in sorted order
         self.slots.sort()
 
     def place(self, stepper):
@@ -169,7 +169,6 @@ class RigidBody:
         from .step import specialise
 
         self.out = np.zeros((2, self.lx.size))
-        self._slot_of = np.zeros(self.lx.size, dtype=np.int64)
         self.slots = np.zeros(self.lx.size, dtype=np.int64)
         self.find_slots(stepper)
         self._forces = specialise(body_forces, self._force_args(stepper),

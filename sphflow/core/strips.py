@@ -215,10 +215,10 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
         row = cy * ncx
         for cx in range(cx0, cx1):
             c = row + cx
-            right_end = cell_start[row + min(cx + reach, ncx - 1) + 1]
             x_lo = max(cx - reach, 0)
             x_hi = min(cx + reach, ncx - 1) + 1
             y_hi = min(cy + reach + 1, ncy)
+            right_end = cell_start[row + x_hi]
             for i in range(cell_start[c], cell_start[c + 1]):
                 ki = kind[i]
                 xi = f[X, i]
