@@ -11,7 +11,7 @@ so that whatever they compile is compiled outside the timed loop.
 """
 
 from dataclasses import dataclass
-from typing import Optional, Protocol
+from typing import NamedTuple, Optional, Protocol
 
 from .core.fields import KIND, P, PID, RHO, U, V, X, Y
 
@@ -32,11 +32,12 @@ class _Field:
         return view
 
 
-@dataclass(frozen=True)
-class BodyState:
+class BodyState(NamedTuple):
     """A rigid body at one instant: centre of mass (x, y), heel theta (rad, counter-clockwise),
     velocities (u, v, omega), accelerations (ax, ay, alpha), the fluid force (fx, fy) and its
-    moment about the centre of mass, per metre of depth; mass, inertia and gravity."""
+    moment about the centre of mass, per metre of depth; mass, inertia and gravity. A named
+    tuple of plain floats: several callbacks read it every step, and building it costs a fifth
+    of a frozen dataclass's time."""
 
     x: float
     y: float
@@ -124,7 +125,8 @@ class State:
         b = self._st.body
         if b is None:
             return None
-        return BodyState(*b.state, *b.accel, *b.force, b.mass, b.inertia, b.g)
+        return BodyState(*b.state.tolist(), *b.accel.tolist(), *b.force.tolist(), b.mass,
+                         b.inertia, b.g)
 
     @property
     def totals(self):
@@ -134,6 +136,15 @@ class State:
             self._totals = dict(zip(TOTALS, self._st.totals()))
             self._totals_step = self.step
         return self._totals
+
+    def cells(self):
+        """(cell_start, grid) of the last cell sort (``core.cells``): the particles of cell c
+        are the sorted slots ``cell_start[c] : cell_start[c + 1]``. Since that sort the fluid
+        has moved by half a step (the step's second sort is at its half step) and, with
+        shifting, by at most 0.1 h more."""
+        view = self._st.cell_start.view()
+        view.flags.writeable = False
+        return view, self._st.grid
 
     def next_dt(self):
         """The time step the CFL and force limits give next (before any shortening)."""

@@ -6,6 +6,7 @@ import math
 import numba as nb
 import numpy as np
 
+from .cells import cell_of
 from .fields import FLUID, KIND, P, RHO, U, V, X, X0, Y, Y0
 from .rates import NCHUNK  # the same fixed chunking as the time-step reductions
 # criteria, in the order of the returned counts
@@ -76,18 +77,44 @@ def _depth_in_wedge(px, py, xk, yk, c, s, tanb, height):
 
 
 @nb.njit(parallel=True, cache=True)
-def inside_wedge(x, y, kind, xk, yk, theta, tanb, height, margin, flags):
-    """Flag fluid particles deeper than ``margin`` inside a wedge with keel (xk, yk), heel theta,
-    deadrise tan(beta) = tanb and chine height ``height`` above the keel. Returns the count."""
+def inside_wedge(x, y, kind, cell_start, grid, xk, yk, theta, tanb, height, margin, pad,
+                 row_count, row_first):
+    """(count, first sorted index or -1) of the fluid particles deeper than ``margin`` inside a
+    wedge with keel (xk, yk), heel theta, deadrise tan(beta) = tanb and chine height
+    ``height`` above the keel. Only the cells of the wedge's bounding box, widened by ``pad``
+    (what a particle may have moved since the last cell sort ``cell_start``), are visited: the
+    work is the wedge's, not the tank's. ``row_count``, ``row_first`` (at least ``grid.ny``):
+    scratch, one row of cells each, summed in row order, so the result does not depend on the
+    thread count."""
     c = math.cos(theta)
     s = math.sin(theta)
-    total = 0  # a sum of whole numbers: the same for any split among threads
-    for i in nb.prange(x.size):
-        flags[i] = 0
-        if kind[i] == FLUID and _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb, height) > margin:
-            flags[i] = 1
-            total += 1
-    return total
+    half = height / tanb  # the chines at (-half, height) and (half, height) in the body frame
+    x_lo = min(xk, xk - c * half - s * height, xk + c * half - s * height) - pad
+    x_hi = max(xk, xk - c * half - s * height, xk + c * half - s * height) + pad
+    y_lo = min(yk, yk - s * half + c * height, yk + s * half + c * height) - pad
+    y_hi = max(yk, yk - s * half + c * height, yk + s * half + c * height) + pad
+    cx0, cy0 = cell_of(x_lo, y_lo, grid)
+    cx1, cy1 = cell_of(x_hi, y_hi, grid)
+    nx = grid.nx
+    for r in nb.prange(cy1 - cy0 + 1):
+        row = (cy0 + r) * nx
+        count = 0
+        first = -1
+        for i in range(cell_start[row + cx0], cell_start[row + cx1 + 1]):
+            if kind[i] == FLUID and _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb,
+                                                    height) > margin:
+                count += 1
+                if first < 0:
+                    first = i
+        row_count[r] = count
+        row_first[r] = first
+    total = 0
+    first = -1
+    for r in range(cy1 - cy0 + 1):  # rows in sorted order: the first found is the least index
+        total += row_count[r]
+        if first < 0:
+            first = row_first[r]
+    return total, first
 
 
 @nb.njit(parallel=True, cache=True)

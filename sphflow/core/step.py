@@ -22,7 +22,10 @@ PHASES = ("neighbours", "rates", "integration")
 # (same order either way): on 2 threads or more, once threads x particles reaches BAND_SORT_WORK.
 # Measured on the dam break (2 cores, fastest of 40): on 1 thread 1.1-1.2x the serial sort's
 # time; on 2 threads 1.5x at 2,000 particles, 0.79x at 10,000, 0.67x at 51,800, 0.60x at 400,000.
-BAND_SORT_WORK = 20_000
+# With cells of h (medians of 300 after 100 steps, 2 threads): 0.87x on the dam break at 7,518
+# and 0.82x on Yettou's entry at 9,937 (whose 2 x 9,937 had missed the 20,000 of before), 1.05x
+# on the entry at 7,441, 1.35x at 2,487.
+BAND_SORT_WORK = 15_000
 
 
 def specialise(dispatcher, args, literals):

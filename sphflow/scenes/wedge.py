@@ -339,17 +339,22 @@ class Wedge(TankScene):
 
 class InsideWedge:
     """The wedge's stability check: fluid deeper than half a particle spacing inside the
-    wedge's triangle has leaked through its wall."""
+    wedge's triangle has leaked through its wall. Only the cells around the wedge are looked
+    at (``core.guard.inside_wedge``), widened by what the fluid may have moved since the last
+    cell sort: half a step at the largest speed, and a cell for the shifting's 0.1 h."""
 
     def __init__(self, wedge):
         self.wedge = wedge
         self.tanb = math.tan(wedge.beta)
-        self.flags = np.zeros(0, dtype=np.int8)
+        self.rows = np.zeros((2, 0), dtype=np.int64)  # scratch: count, first of each cell row
 
     def __call__(self, state):
-        if self.flags.size != state.n:
-            self.flags = np.zeros(state.n, dtype=np.int8)
+        cell_start, grid = state.cells()
+        if self.rows.shape[1] < grid.ny:
+            self.rows = np.zeros((2, grid.ny), dtype=np.int64)
         xk, yk, th = self.wedge.wedge_frame(state.body)
-        n = inside_wedge(state.x, state.y, state.kind, xk, yk, th, self.tanb, self.wedge.height,
-                         0.5 * state.dx, self.flags)
-        return Breach("fluid inside the wedge", n, int(np.argmax(self.flags))) if n else None
+        pad = 0.5 * state.dt * state.limits[0] + grid.size
+        n, first = inside_wedge(state.x, state.y, state.kind, cell_start, grid, xk, yk, th,
+                                self.tanb, self.wedge.height, 0.5 * state.dx, pad, self.rows[0],
+                                self.rows[1])
+        return Breach("fluid inside the wedge", n, first) if n else None

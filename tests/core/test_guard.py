@@ -3,7 +3,9 @@ import math
 import numpy as np
 
 from sphflow.core import guard as g
+from sphflow.core.cells import Grid, cell_keys, counting_sort
 from sphflow.core.fields import BODY, FLUID, KIND, NF, NI, NW, P, RHO, WALL, X, X0, Y, Y0
+from tests.helpers import same_on_thread_counts
 
 
 def _arrays(n=600):
@@ -57,34 +59,63 @@ def test_walls_are_not_judged():
     assert res[g.DENSITY] == (0, -1)
 
 
+def _inside(x, y, kind, xk, yk, theta, tanb, height, margin, pad=0.0, cell=0.05,
+            moved=(0.0, 0.0)):
+    """``g.inside_wedge`` on the points sorted into cells of ``cell`` over [-2, 2] x [-1, 2]
+    (the points then moved by ``moved`` after the sort): (count, first sorted index), and the
+    points' sorted order."""
+    grid = Grid.over(-2.0, -1.0, 2.0, 2.0, 2 * cell, 2)
+    f = np.zeros((NF, x.size))
+    f[X], f[Y] = x, y
+    keys = np.zeros(x.size, dtype=np.int64)
+    cell_keys(f, grid, keys)
+    start = np.zeros(grid.ncells + 1, dtype=np.int64)
+    order = np.zeros(x.size, dtype=np.int64)
+    counting_sort(keys, start, np.zeros(grid.ncells, dtype=np.int64), order)
+    rows = np.zeros((2, grid.ny), dtype=np.int64)
+    found = g.inside_wedge(np.ascontiguousarray(x[order] + moved[0]),
+                           np.ascontiguousarray(y[order] + moved[1]),
+                           np.ascontiguousarray(kind[order]), start, grid, xk, yk, theta, tanb,
+                           height, margin, pad, rows[0], rows[1])
+    return found, order
+
+
+def _depths(x, y, xk, yk, theta, tanb, height):
+    out = np.empty(x.size)
+    g.wedge_depths(x, y, xk, yk, theta, tanb, height, out)
+    return out
+
+
 def test_inside_wedge_counts_fluid_below_the_surface_of_the_triangle():
-    f, w, ik = _arrays(4)
     # keel at (0, 0), 45 degrees, chine height 1
-    f[X, :] = [0.0, 0.0, 0.5, 0.0]
-    f[Y, :] = [0.5, -0.1, 0.55, 1.5]  # inside, below the keel, just inside the side, above
-    ik[KIND, :] = FLUID
-    flags = np.zeros(4, dtype=np.int8)
-    n = g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, 0.0, 1.0, 1.0, 0.01, flags)
-    assert n == 2 and list(flags) == [1, 0, 1, 0]
+    x = np.array([0.0, 0.0, 0.5, 0.0])
+    y = np.array([0.5, -0.1, 0.55, 1.5])  # inside, below the keel, just inside the side, above
+    kind = np.full(4, FLUID, dtype=np.int64)
+    (n, first), order = _inside(x, y, kind, 0.0, 0.0, 0.0, 1.0, 1.0, 0.01)
+    assert n == 2 and order[first] in (0, 2)
     # heeled by 90 degrees the same points are no longer inside
-    assert g.inside_wedge(f[X], f[Y], ik[KIND], 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01, flags) < 2
+    assert _inside(x, y, kind, 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01)[0][0] < 2
 
 
-def test_inside_wedge_counts_what_it_flags_on_any_number_of_threads():
-    import numba
-
+def test_inside_wedge_finds_in_the_cells_around_the_wedge_what_a_pass_over_all_finds():
     rng = np.random.default_rng(3)
     n = 5000
-    x, y = rng.uniform(-1.0, 1.0, n), rng.uniform(-0.5, 1.5, n)
+    x, y = rng.uniform(-2.0, 2.0, n), rng.uniform(-1.0, 2.0, n)
     kind = rng.choice(np.array([FLUID, WALL, BODY], dtype=np.int64), n)
-    counts = []
-    for threads in (1, 2):
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        flags = np.zeros(n, dtype=np.int8)
-        counts.append(g.inside_wedge(x, y, kind, 0.0, 0.0, 0.1, 1.0, 1.0, 0.01, flags))
-        assert counts[-1] == int(flags.sum()) > 100
-    numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-    assert counts[0] == counts[1]
+    xk, yk, theta, tanb, height = 0.3, 0.1, 0.4, 0.7, 0.6
+    for moved in ((0.0, 0.0), (0.04, -0.03)):  # moved after the sort, by less than the pad
+        deep = (_depths(x + moved[0], y + moved[1], xk, yk, theta, tanb, height) > 0.01) & (
+            kind == FLUID)
+        (n_in, first), order = same_on_thread_counts(
+            lambda: tuple(np.array(v) for v in _inside(x, y, kind, xk, yk, theta, tanb, height,
+                                                       0.01, pad=0.05, moved=moved)),
+            (1, 2, 3))
+        assert n_in == deep.sum() > 40
+        assert first == np.flatnonzero(deep[order])[0]  # the first in the sorted order
+    # the wedge's cells alone: fluid far outside the pad is not seen, fluid inside is
+    (n_in, _), _ = _inside(np.array([1.9, 0.3]), np.array([1.9, 0.3]),
+                           np.full(2, FLUID, dtype=np.int64), xk, yk, theta, tanb, height, 0.01)
+    assert n_in == 1
 
 
 def test_wedge_depths_measure_what_the_inside_check_flags():
@@ -95,6 +126,6 @@ def test_wedge_depths_measure_what_the_inside_check_flags():
     g.wedge_depths(x, y, 0.0, 0.0, 0.0, 1.0, 1.0, out)
     s2 = math.sqrt(2.0)
     np.testing.assert_allclose(out, [0.5 / s2, -0.1 / s2, 0.05 / s2, -0.5, 0.1], atol=1e-12)
-    flags = np.zeros(5, dtype=np.int8)
-    n = g.inside_wedge(x, y, np.zeros(5, dtype=np.int64), 0.0, 0.0, 0.0, 1.0, 1.0, 0.05, flags)
-    assert n == 2 and list(flags) == [1, 0, 0, 0, 1]  # deeper than the margin, as measured
+    (n, first), order = _inside(x, y, np.zeros(5, dtype=np.int64), 0.0, 0.0, 0.0, 1.0, 1.0,
+                                0.05)
+    assert n == 2 and order[first] in (0, 4)  # deeper than the margin, as measured

@@ -153,3 +153,31 @@ def test_a_forced_entry_reports_its_pressure_peak_and_force_in_similarity_variab
     # the force lies between von Karman's and Wagner's coefficients
     assert a["force_coefficient_von_karman"] < a["force_coefficient"] < \
         a["force_coefficient_wagner"]
+
+
+def test_the_inside_check_finds_fluid_that_moved_into_the_wedge_since_the_sort():
+    from sphflow.core.fields import X, Y
+    from sphflow.scenes.wedge import InsideWedge
+    from sphflow.simulation import Clock
+    from sphflow.state import State
+    from tests.helpers import stepper_for
+
+    st = stepper_for("scene=wedge", "size=tiny")
+    st.prepare()
+    scene = make_scene("wedge")
+    dx = scene.spacing(st.n, 3)
+    clock = Clock(1.0)
+    state = State(st, clock, dx)
+    check = InsideWedge(scene)
+    assert check(state) is None
+    xk, yk, _ = scene.wedge_frame(state.body)
+    inside = (xk, yk + 2.0 * dx)  # 1.9 dx deep at 20 degrees
+    fluid = np.flatnonzero(st.ik[0] == FLUID)
+    k = fluid[np.argmin(np.hypot(st.f[X, fluid] - inside[0], st.f[Y, fluid] - inside[1]))]
+    moved = math.hypot(st.f[X, k] - inside[0], st.f[Y, k] - inside[1])
+    st.f[X, k], st.f[Y, k] = inside  # after the sort: its cell is still the old one
+    # a half step at the largest speed covers the move: the check looks that far around
+    st.limits = (1.0, *st.limits[1:])
+    clock.dt = 2.0 * moved
+    found = check(state)
+    assert found is not None and (found.count, found.worst) == (1, k)
