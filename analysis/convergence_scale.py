@@ -10,7 +10,9 @@ discretisation error, if the finest run is close to converged), with its observe
 (fit over all runs but the finest), beside the errors against theory (``error_velocity_theory``)
 and the experiment (``error_velocity_rms``) that each run stores. ``us_per_fluid_step`` is the
 loop's wall time per step and fluid particle, in microseconds, and ``us_<phase>`` its share in
-each timed phase (``us_other``: the callbacks and the loop itself). Writes
+each timed phase (``us_other``: the callbacks and the loop itself); ``us_per_particle_step``
+counts the walls' and the body's particles too, so that their falling share with size is not
+held against a small run. Writes
 ``SWEEP_DIR/convergence_scale.csv`` and prints it.
 """
 
@@ -42,11 +44,13 @@ def velocity_after_contact(run_dir):
 
 
 def scale_table(table):
-    """The sweep's completed wedge runs with ``diff_finest``, ``order_finest`` (per scene) and
-    ``us_per_fluid_step``."""
+    """The sweep's completed wedge runs with ``diff_finest``, ``order_finest`` (per scene),
+    ``us_per_fluid_step`` and ``us_per_particle_step``."""
     ok = table[table["status"] == "completed"].copy()
     per = 1e6 / (ok["steps"] * ok["n_fluid"])
     ok["us_per_fluid_step"] = ok["wall_time_s"] * per
+    # walls and body counted as particles: their falling share is not held against a size
+    ok["us_per_particle_step"] = ok["wall_time_s"] * 1e6 / (ok["steps"] * ok["n_particles"])
     seconds = pd.DataFrame([_phase_seconds(p) for p in ok["path"]], index=ok.index)
     phases = 0.0
     for phase in PHASES:
@@ -82,7 +86,8 @@ def main(argv=None):
         sys.exit(f"convergence_scale: error: SWEEP_DIR={str(args.sweep)!r} is not a directory")
     table = scale_table(open_sweep(args.sweep))
     cols = [c for c in ("scene", "n_particles", "n_fluid", "dx", "steps", "wall_time_s",
-                        "us_per_fluid_step", *(f"us_{p}" for p in PHASES), "us_other",
+                        "us_per_fluid_step", "us_per_particle_step",
+                        *(f"us_{p}" for p in PHASES), "us_other",
                         "error_velocity_theory", "error_velocity_rms",
                         "diff_finest", "order_finest") if c in table]
     table[cols].to_csv(args.sweep / "convergence_scale.csv", index=False)

@@ -67,6 +67,36 @@ def place_body(f, ik, slots, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, a
         f[AY, i] = ayb + alpha * rx - w2 * ry
 
 
+@nb.njit(cache=True)
+def side_points(s, side, cos_b, sin_b, xk, yk, theta, xc, yc, axc, ayc, alpha, omega):
+    """Points at distances ``s`` from the keel (xk, yk) along the sides ``side`` (-1 left,
+    +1 right) of a wedge of deadrise beta (its cosine and sine) heeled by theta: a (6, n)
+    array of their positions x, y, the unit tangents up the sides tx, ty and the rigid
+    body's acceleration there, ax, ay (its centre of mass (xc, yc) accelerating with
+    (axc, ayc), angular acceleration alpha and velocity omega). One compiled pass: a gauge's
+    few points cost a few numpy operations each otherwise (13 us for five points, every
+    step)."""
+    c = math.cos(theta)
+    sn = math.sin(theta)
+    w2 = omega ** 2
+    out = np.empty((6, s.size))
+    for k in range(s.size):
+        bx = side[k] * s[k] * cos_b  # the keel's frame
+        by = s[k] * sin_b
+        x = xk + c * bx - sn * by
+        y = yk + sn * bx + c * by
+        tx0 = side[k] * cos_b
+        out[0, k] = x
+        out[1, k] = y
+        out[2, k] = c * tx0 - sn * sin_b
+        out[3, k] = sn * tx0 + c * sin_b
+        rx = x - xc  # from the centre of mass
+        ry = y - yc
+        out[4, k] = axc - alpha * ry - w2 * rx
+        out[5, k] = ayc + alpha * rx - w2 * ry
+    return out
+
+
 @nb.njit(parallel=True, cache=True)
 def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, out):
     """Fluid force on every body particle (at the sorted indices ``slots``) into out[0, b] (x)

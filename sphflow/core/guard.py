@@ -1,5 +1,6 @@
 """Per-step stability scans: per-particle flags reduced over fixed chunks (so the verdict and the
-worst particle never depend on the thread count), one parallel pass over the particles."""
+worst particle never depend on the thread count), one parallel pass over the particles; and the
+wedge's inside check over the cells around the wedge alone, reduced row by row."""
 
 import math
 

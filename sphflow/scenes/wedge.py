@@ -14,7 +14,7 @@ import math
 import numpy as np
 
 from .. import theory
-from ..core.body import RigidBody
+from ..core.body import RigidBody, side_points as points_on_sides
 from ..core.fields import BODY
 from ..core.guard import inside_wedge
 from ..reference import load_reference
@@ -180,18 +180,14 @@ class Wedge(TankScene):
     def side_points(self, s, side, body):
         """Points at distances ``s`` from the keel along the sides ``side`` (-1 left, +1 right)
         of the wedge in the state ``body`` (a ``state.BodyState``): (x, y, tx, ty, ax, ay),
-        with the unit tangent up the side and the wall's acceleration there."""
-        s, side = np.asarray(s, dtype=float), np.asarray(side, dtype=float)
+        with the unit tangent up the side and the wall's acceleration there
+        (``core.body.side_points``)."""
+        s = np.ascontiguousarray(s, dtype=float)
+        side = np.ascontiguousarray(side, dtype=float)
         xk, yk, th = self.wedge_frame(body)
-        c, sn = math.cos(th), math.sin(th)
-        bx, by = side * s * math.cos(self.beta), s * math.sin(self.beta)  # keel frame
-        tx0, ty0 = side * math.cos(self.beta), np.full(s.shape, math.sin(self.beta))
-        x, y = xk + c * bx - sn * by, yk + sn * bx + c * by
-        tx, ty = c * tx0 - sn * ty0, sn * tx0 + c * ty0
-        rx, ry = x - body.x, y - body.y  # from the centre of mass
-        ax = body.ax - body.alpha * ry - body.omega ** 2 * rx
-        ay = body.ay + body.alpha * rx - body.omega ** 2 * ry
-        return x, y, tx, ty, ax, ay
+        return tuple(points_on_sides(s, side, math.cos(self.beta), math.sin(self.beta), xk, yk,
+                                     th, body.x, body.y, body.ax, body.ay, body.alpha,
+                                     body.omega))
 
     def make_gauges(self, dx):
         from ..gauges import Gauges, wall_locator

@@ -57,3 +57,25 @@ def test_prescribed_body_keeps_its_speed_and_free_body_feels_gravity():
     assert body.state[4] == pytest.approx(-9.81 * 0.01, rel=1e-12)
     assert body.state[0] == pytest.approx(body.start[0])  # heave: no surge
     assert math.isclose(body.state[2], 0.0)
+
+
+def test_side_points_follow_the_rigid_motion_of_the_sides():
+    from sphflow.core.body import side_points
+
+    rng = np.random.default_rng(5)
+    s = rng.uniform(0.0, 0.3, 7)
+    side = rng.choice([-1.0, 1.0], 7)
+    beta, xk, yk, th, xc, yc = 0.35, 0.4, 0.2, 0.1, 0.41, 0.3
+    axc, ayc, alpha, omega = 0.5, -9.0, 2.0, 3.0
+    x, y, tx, ty, ax, ay = side_points(s, side, math.cos(beta), math.sin(beta), xk, yk, th, xc,
+                                       yc, axc, ayc, alpha, omega)
+    # on the sides: the keel's frame rotated by the heel, the tangent up each side
+    bx, by = side * s * math.cos(beta), s * math.sin(beta)
+    np.testing.assert_allclose(x, xk + math.cos(th) * bx - math.sin(th) * by, atol=1e-15)
+    np.testing.assert_allclose(y, yk + math.sin(th) * bx + math.cos(th) * by, atol=1e-15)
+    np.testing.assert_allclose(np.hypot(tx, ty), 1.0, rtol=1e-15)
+    np.testing.assert_allclose((x - xk) * ty - (y - yk) * tx, 0.0, atol=1e-15)
+    # a rigid body's acceleration: a_c + alpha x r - omega^2 r from the centre of mass
+    rx, ry = x - xc, y - yc
+    np.testing.assert_allclose(ax, axc - alpha * ry - omega ** 2 * rx, rtol=1e-14)
+    np.testing.assert_allclose(ay, ayc + alpha * rx - omega ** 2 * ry, rtol=1e-14)
