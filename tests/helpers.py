@@ -112,3 +112,20 @@ def same_on_thread_counts(compute, threads=(1, 2)):
         for a, b in zip(results[0], other):
             np.testing.assert_array_equal(a, b)
     return results[0]
+
+
+def sorted_into_cells(x, y, grid):
+    """(keys, cell_start, order) of the points (x, y) counting-sorted into the cells of
+    ``grid``: the sorted order's k-th point is the old point ``order[k]``."""
+    from sphflow.core.cells import cell_keys, counting_sort
+    from sphflow.core.fields import NF, X, Y
+
+    f = np.zeros((NF, x.size))
+    f[X], f[Y] = x, y
+    keys = np.zeros(x.size, dtype=np.int64)
+    cell_keys(f, grid, keys)
+    start = np.zeros(grid.ncells + 1, dtype=np.int64)
+    cursor = np.zeros(grid.ncells, dtype=np.int64)
+    order = np.zeros(x.size, dtype=np.int64)
+    counting_sort(keys, start, cursor, order)
+    return keys, start, order

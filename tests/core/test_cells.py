@@ -4,25 +4,14 @@ import pytest
 from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder, row_span,
                                 sort_by_bands, stencil_rows)
 from sphflow.core.fields import NF, NI, X, Y
-
-
-def _sorted(x, y, grid):
-    f = np.zeros((NF, x.size))
-    f[X], f[Y] = x, y
-    keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid, keys)
-    start = np.zeros(grid.ncells + 1, dtype=np.int64)
-    cursor = np.zeros(grid.ncells, dtype=np.int64)
-    order = np.zeros(x.size, dtype=np.int64)
-    counting_sort(keys, start, cursor, order)
-    return keys, start, order
+from tests.helpers import sorted_into_cells
 
 
 def test_counting_sort_is_a_stable_sort_by_cell():
     rng = np.random.default_rng(0)
     x, y = rng.uniform(0, 1, 500), rng.uniform(0, 1, 500)
     grid = Grid.over(0, 0, 1, 1, 0.1)
-    keys, start, order = _sorted(x, y, grid)
+    keys, start, order = sorted_into_cells(x, y, grid)
     np.testing.assert_array_equal(order, np.argsort(keys, kind="stable"))
     assert start[0] == 0 and start[-1] == x.size
     for c in range(grid.ncells):
@@ -31,7 +20,7 @@ def test_counting_sort_is_a_stable_sort_by_cell():
 
 def test_particles_outside_the_box_are_clamped_into_edge_cells():
     grid = Grid.over(0, 0, 1, 1, 0.25)
-    keys, _, _ = _sorted(np.array([-5.0, 7.0, 0.5]), np.array([-1.0, 9.0, 0.5]), grid)
+    keys, _, _ = sorted_into_cells(np.array([-5.0, 7.0, 0.5]), np.array([-1.0, 9.0, 0.5]), grid)
     assert keys[0] == 0
     assert keys[1] == grid.ncells - 1
     assert keys[2] == 2 * grid.nx + 2
@@ -48,7 +37,7 @@ def test_the_stencil_of_a_cell_holds_every_neighbour(reach):
     radius = 0.1
     grid = Grid.over(0, 0, 1, 1, radius, reach)
     assert grid.size == pytest.approx(radius / reach) and grid.reach == reach
-    keys, start, order = _sorted(x, y, grid)
+    keys, start, order = sorted_into_cells(x, y, grid)
     xs, ys = x[order], y[order]
     for i in range(0, n, 7):
         cx, cy = keys[order[i]] % grid.nx, keys[order[i]] // grid.nx
@@ -92,7 +81,7 @@ def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok
     rng = np.random.default_rng(7)
     grid = Grid.over(0, 0, 2, 1, 0.1)
     x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
-    keys, old_start, order = _sorted(x, y, grid)
+    keys, old_start, order = sorted_into_cells(x, y, grid)
     x, y = x[order], y[order]  # stored in cell order, as after a sort
     # every particle moves up to ``move`` cells (some out of the box: clamped)
     x = x + rng.uniform(-move, move, x.size) * grid.size
@@ -117,7 +106,7 @@ def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok
 def test_bands_hold_about_equal_particle_counts():
     grid = Grid.over(0, 0, 1, 1, 0.1)  # 10 rows
     y = np.repeat((np.arange(10) + 0.5) * 0.1, [90, 90, 90, 90, 10, 10, 10, 10, 0, 0])
-    _, old_start, _ = _sorted(np.full(y.size, 0.05), y, grid)
+    _, old_start, _ = sorted_into_cells(np.full(y.size, 0.05), y, grid)
     bounds = np.zeros(3, dtype=np.int64)
     band_bounds(old_start, grid.nx, grid.ny, bounds)
     np.testing.assert_array_equal(bounds, [0, 2, 10])  # 180 and 220 of the 400 particles

@@ -3,9 +3,9 @@ import math
 import numpy as np
 
 from sphflow.core import guard as g
-from sphflow.core.cells import Grid, cell_keys, counting_sort
+from sphflow.core.cells import Grid
 from sphflow.core.fields import BODY, FLUID, KIND, NF, NI, NW, P, RHO, WALL, X, X0, Y, Y0
-from tests.helpers import same_on_thread_counts
+from tests.helpers import same_on_thread_counts, sorted_into_cells
 
 
 def _arrays(n=600):
@@ -65,13 +65,7 @@ def _inside(x, y, kind, xk, yk, theta, tanb, height, margin, pad=0.0, cell=0.05,
     (the points then moved by ``moved`` after the sort): (count, first sorted index), and the
     points' sorted order."""
     grid = Grid.over(-2.0, -1.0, 2.0, 2.0, 2 * cell, 2)
-    f = np.zeros((NF, x.size))
-    f[X], f[Y] = x, y
-    keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid, keys)
-    start = np.zeros(grid.ncells + 1, dtype=np.int64)
-    order = np.zeros(x.size, dtype=np.int64)
-    counting_sort(keys, start, np.zeros(grid.ncells, dtype=np.int64), order)
+    _, start, order = sorted_into_cells(x, y, grid)
     rows = np.zeros((2, grid.ny), dtype=np.int64)
     found = g.inside_wedge(np.ascontiguousarray(x[order] + moved[0]),
                            np.ascontiguousarray(y[order] + moved[1]),
@@ -92,7 +86,7 @@ def test_inside_wedge_counts_fluid_below_the_surface_of_the_triangle():
     y = np.array([0.5, -0.1, 0.55, 1.5])  # inside, below the keel, just inside the side, above
     kind = np.full(4, FLUID, dtype=np.int64)
     (n, first), order = _inside(x, y, kind, 0.0, 0.0, 0.0, 1.0, 1.0, 0.01)
-    assert n == 2 and order[first] in (0, 2)
+    assert n == 2 and order[first] == 0  # the lower of the two sorts first
     # heeled by 90 degrees the same points are no longer inside
     assert _inside(x, y, kind, 0.0, 0.0, math.pi / 2, 1.0, 1.0, 0.01)[0][0] < 2
 
