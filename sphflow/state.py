@@ -16,6 +16,13 @@ from typing import NamedTuple, Optional, Protocol
 from .core.fields import KIND, P, PID, RHO, U, V, X, Y
 
 
+def _read_only(array):
+    """A view of ``array`` that cannot be written through."""
+    view = array.view()
+    view.flags.writeable = False
+    return view
+
+
 class _Field:
     """A named field of ``State``: a read-only view of row ``row`` of the stepper's array
     ``array`` (f, w or ik), taken when it is read (the cell sort swaps the buffers)."""
@@ -27,9 +34,7 @@ class _Field:
     def __get__(self, state, owner=None):
         if state is None:
             return self
-        view = getattr(state._st, self.array)[self.row].view()
-        view.flags.writeable = False
-        return view
+        return _read_only(getattr(state._st, self.array)[self.row])
 
 
 class BodyState(NamedTuple):
@@ -142,9 +147,7 @@ class State:
         are the sorted slots ``cell_start[c] : cell_start[c + 1]``. Since that sort the fluid
         has moved by half a step (the step's second sort is at its half step) and, with
         shifting, by at most 0.1 h more."""
-        view = self._st.cell_start.view()
-        view.flags.writeable = False
-        return view, self._st.grid
+        return _read_only(self._st.cell_start), self._st.grid
 
     def next_dt(self):
         """The time step the CFL and force limits give next (before any shortening)."""

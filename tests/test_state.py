@@ -23,6 +23,11 @@ def test_fields_are_read_only_views_of_the_current_buffers():
     np.testing.assert_array_equal(state.x, st.f[X])
     np.testing.assert_array_equal(state.pid, st.ik[PID])
     assert state.body is None and state.n == st.n and state.gravity == 0.0
+    cell_start, grid = state.cells()  # the last sort's cells, also swapped by the sort
+    np.testing.assert_array_equal(cell_start, st.cell_start)
+    assert grid is st.grid and cell_start[-1] == st.n
+    with pytest.raises(ValueError):
+        cell_start[0] = 1
 
 
 def test_totals_are_computed_once_per_step():
