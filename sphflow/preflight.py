@@ -327,8 +327,8 @@ def _make_plan(spec):
     params = Params(h=spec.h_dx * dx, c0=float(c0), rho0=spec.rho0, alpha=spec.alpha,
                     wall_alpha=spec.wall_alpha, wall_viscosity=spec.wall_viscosity,
                     delta=spec.delta, kernel=KERNELS[spec.kernel], gx=0.0,
-                    gy=-GRAVITY if spec.gravity else 0.0, cfl=spec.cfl, cfl_speed=spec.cfl_speed,
-                    parallel=spec.parallel,
+                    gy=-GRAVITY if spec.gravity else 0.0, cfl=spec.cfl,
+                    cfl_speed=spec.cfl_speed, parallel=spec.parallel,
                     strip_factor=spec.strip_factor, block_width=spec.block_width,
                     tensile=spec.tensile, shifting=spec.shifting,
                     shifting_speed=spec.shifting_speed, dx=dx)
