@@ -152,18 +152,20 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_
     gx = coef * fij * dx
     gy = coef * fij * dy
     dr = fij * vdotr
+    # the largest approach is kept by max() (select mu if mu > the slot's value, else the
+    # value: bitwise the rule ``if mu > slot: slot = mu``), so its store is unconditional: as
+    # a branch it was mispredicted so often that the loop took 15-18% longer (RESULTS,
+    # "One branch in the pair loop")
     if ki == FLUID:
         f[AX, i] -= mj * gx
         f[AY, i] -= mj * gy
         f[DRHO, i] += mj * dr
-        if mu > w[VMAX_MU, i]:
-            w[VMAX_MU, i] = mu
+        w[VMAX_MU, i] = max(w[VMAX_MU, i], mu)
     if kj == FLUID:
         f[AX, j] += mi * gx
         f[AY, j] += mi * gy
         f[DRHO, j] += mi * dr
-        if mu > w[VMAX_MU, j]:
-            w[VMAX_MU, j] = mu
+        w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
     if use_delta:
         if both:
             g = lc.diff * fij * r2 / (r2 + lc.eta2)

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from sphflow.core.cells import spread_order
-from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, X, Y
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, VMAX_MU, X, Y
 from sphflow.core.strips import (block_orders, block_pairs, block_weights, share_cuts,
                                  shared_speedup, strip_rows)
 from tests.helpers import cloud, same_on_thread_counts
@@ -139,6 +139,19 @@ def test_strips_agree_with_gather_to_round_off(parallel, tensile, wall_viscosity
         a.step(dt)
         b.step(dt)
     np.testing.assert_allclose(b.f, a.f, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("parallel", ["strips", "blocks"])
+def test_each_particles_largest_approach_is_exactly_the_gathers(parallel):
+    # a maximum does not depend on the order of the pairs, so the symmetric loops' max()
+    # over both particles of a pair must give each fluid particle the gather's value exactly
+    a, b = _block("gather"), _block(parallel)
+    a.prepare()
+    b.prepare()
+    fluid = a.ik[KIND] == FLUID
+    mu = a.w[VMAX_MU][fluid]
+    assert (mu > 0.0).mean() > 0.5 and len(np.unique(mu)) > 100  # approaching pairs, varied
+    np.testing.assert_array_equal(b.w[VMAX_MU][fluid], mu)
 
 
 @pytest.mark.parametrize("parallel", ["strips", "blocks"])
