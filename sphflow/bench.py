@@ -163,7 +163,7 @@ class Case:
         e = statistics.median(r[0] for r in runs)
         s = statistics.median(r[1] for r in runs)
         arrays = sum(a.nbytes for a in (st.f, st.f_tmp, st.ik, st.ik_tmp, st.w, st.keys,
-                                        st.order, st.cell_start, st.cell_start_old,
+                                        st.order, st.sorted_keys, st.cell_start, st.cell_start_old,
                                         st.cursor, st.band_bounds, st.band_n))
         return {
             **self.count_row(threads),

@@ -14,7 +14,11 @@ After the first sort the particles are nearly in order, and each moves less than
 sorts (the stability guard stops a run whose particles jump further), so ``sort_by_bands``
 sorts in parallel by bands of cell rows: the particles of a band's new cells come only from
 its old rows and the rows next to it. It produces exactly the order of the serial sort, for
-any number of bands, and falls back to it when a particle jumped further.
+any number of bands, and falls back to it when a particle jumped further. Where the sort is
+serial (small runs), ``resort`` updates the previous sort instead: only the particles that
+changed cells cost more than a look, and there is no prefix sum over every cell (at 4,226
+particles on 13,312 cells, 15 us against 32 us a sort in the loop); it too gives exactly the
+counting sort's order, and declines when the update would cost more than a fresh sort.
 
 Particles outside the box are clamped into the edge cells. Clamping maps cells that differ by at
 most ``reach`` to cells that differ by at most ``reach``, so neighbour lists stay exact; it only
@@ -109,6 +113,61 @@ def counting_sort(keys, cell_start, cursor, order):
         k = keys[i]
         order[cursor[k]] = i
         cursor[k] += 1
+
+
+@nb.njit(cache=True)
+def resort(keys, sorted_keys, old_start, cell_start, order, budget):
+    """The stable sort of ``counting_sort`` for particles stored in the cell order of the
+    previous sort (``old_start``, its sorted keys ``sorted_keys``), by updating it: a particle
+    whose cell changed shifts the starts of the cells between its old and new one by one, and
+    an insertion sort moves it to its place. Exactly the counting sort's ``cell_start`` and
+    ``order`` (integers, and the same stable order), and ``sorted_keys`` becomes the new
+    sorted keys. Its work is the particles plus the starts shifted and the places moved: cheap
+    when few particles change cells, with no pass over every cell (only a copy of the
+    starts). Returns False (outputs undefined) once that extra work passes ``budget``; then
+    run ``counting_sort`` (and ``sorted_keys_of``) instead."""
+    n = keys.size
+    cell_start[:] = old_start
+    work = 0
+    last = -1  # the largest key placed so far
+    for k in range(n):
+        key = keys[k]
+        was = sorted_keys[k]  # slot k's key at the previous sort (not yet overwritten)
+        if was < key:  # the cells was + 1 .. key start one particle earlier
+            for c in range(was + 1, key + 1):
+                cell_start[c] -= 1
+            work += key - was
+            if work > budget:
+                return False
+        elif was > key:  # and the cells key + 1 .. was one later
+            for c in range(key + 1, was + 1):
+                cell_start[c] += 1
+            work += was - key
+            if work > budget:
+                return False
+        if key >= last:  # in order: the usual case, without reading back what was stored
+            sorted_keys[k] = key
+            order[k] = k
+            last = key
+            continue
+        j = k
+        while j > 0 and sorted_keys[j - 1] > key:  # after the equal keys: stable
+            sorted_keys[j] = sorted_keys[j - 1]
+            order[j] = order[j - 1]
+            j -= 1
+        sorted_keys[j] = key
+        order[j] = k
+        work += k - j
+        if work > budget:
+            return False
+    return work <= budget
+
+
+@nb.njit(cache=True)
+def sorted_keys_of(keys, order, out):
+    """``out[k] = keys[order[k]]``: the keys in sorted order (``resort``'s input)."""
+    for k in range(order.size):
+        out[k] = keys[order[k]]
 
 
 def spread_order(count):

@@ -109,6 +109,8 @@ class Stepper:
         self.band_bounds = np.zeros(numba.config.NUMBA_NUM_THREADS + 1, dtype=np.int64)
         self.band_n = np.zeros(numba.config.NUMBA_NUM_THREADS + 1, dtype=np.int64)
         self.in_cell_order = False  # the arrays are in the order of the last cell sort
+        self.sorted_keys = np.zeros(n, dtype=np.int64)  # that sort's keys, when serial
+        self.sorted_keys_valid = False
         self.cursor = np.zeros(self.grid.ncells, dtype=np.int64)
         self.scratch = np.zeros((3, rates.NCHUNK))
         self.use_delta = params.delta > 0.0
@@ -202,9 +204,15 @@ class Stepper:
             integrate.predicted_keys(self.f, self.ik, predict_dt, self.grid, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
-        if not (self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and
-                self.sort_by_bands(threads)):
+        if self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and \
+                self.sort_by_bands(threads):
+            self.sorted_keys_valid = False
+        elif not (self.in_cell_order and self.sorted_keys_valid and
+                  cells.resort(self.keys, self.sorted_keys, self.cell_start_old,
+                               self.cell_start, self.order, self.n + self.grid.ncells)):
             cells.counting_sort(self.keys, self.cell_start, self.cursor, self.order)
+            cells.sorted_keys_of(self.keys, self.order, self.sorted_keys)
+            self.sorted_keys_valid = True
         self.in_cell_order = True
         if predict_dt is None:
             cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)

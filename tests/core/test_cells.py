@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder, row_span,
-                                sort_by_bands, stencil_rows)
+from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder, resort,
+                                row_span, sort_by_bands, sorted_keys_of, stencil_rows)
 from sphflow.core.fields import NF, NI, X, Y
 from tests.helpers import sorted_into_cells
 
@@ -101,6 +101,38 @@ def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok
     if ok:
         np.testing.assert_array_equal(order, ref_order)
         np.testing.assert_array_equal(start, ref_start)
+
+
+@pytest.mark.parametrize("move, fraction, budget_ok", [(0.3, 0.05, True), (1.5, 1.0, True),
+                                                     (3.0, 1.0, False)])
+def test_resort_equals_the_serial_sort_or_declines_past_its_budget(move, fraction, budget_ok):
+    rng = np.random.default_rng(11)
+    grid = Grid.over(0, 0, 2, 1, 0.1)
+    x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
+    keys, old_start, order = sorted_into_cells(x, y, grid)
+    x, y = x[order], y[order]  # stored in cell order, as after a sort
+    sorted_keys = keys[order]
+    # a ``fraction`` of the particles move up to ``move`` cells (some out of the box: clamped)
+    moving = rng.random(x.size) < fraction
+    x = x + moving * rng.uniform(-move, move, x.size) * grid.size
+    y = y + moving * rng.uniform(-move, move, y.size) * grid.size
+    new_keys = _keys(x, y, grid)
+    assert 0 < (new_keys != sorted_keys).sum() < x.size
+    ref_start = np.zeros(grid.ncells + 1, dtype=np.int64)
+    ref_order = np.zeros(x.size, dtype=np.int64)
+    counting_sort(new_keys, ref_start, np.zeros(grid.ncells, dtype=np.int64), ref_order)
+    start = np.full(grid.ncells + 1, -1, dtype=np.int64)
+    order = np.full(x.size, -1, dtype=np.int64)
+    budget = 10**12 if budget_ok else x.size + grid.ncells  # unlimited, or the solver's
+    ok = resort(new_keys, sorted_keys, old_start, start, order, budget)
+    assert ok == budget_ok
+    if ok:
+        np.testing.assert_array_equal(order, ref_order)
+        np.testing.assert_array_equal(start, ref_start)
+        np.testing.assert_array_equal(sorted_keys, new_keys[ref_order])
+        out = np.zeros_like(sorted_keys)
+        sorted_keys_of(new_keys, ref_order, out)
+        np.testing.assert_array_equal(out, sorted_keys)
 
 
 def test_bands_hold_about_equal_particle_counts():

@@ -141,3 +141,30 @@ def test_free_slip_walls_need_the_tank_they_belong_to():
     with pytest.raises(ValueError, match="container"):
         Stepper(0.5 * one, 0.5 * one, 0 * one, 0 * one, 1000 * one, one, np.zeros(1, np.int8),
                 (0.0, 0.0, 1.0, 1.0), params(wall_viscosity="normal"))
+
+
+def test_the_updating_sort_leaves_the_run_bitwise_unchanged_and_is_used(monkeypatch):
+    from sphflow.core import cells, step
+
+    monkeypatch.setattr(step, "BAND_SORT_WORK", 10**12)  # the serial sorts only
+    calls, changed = [], []
+    resort = cells.resort
+
+    def counted(keys, sorted_keys, *rest):
+        changed.append(int((keys != sorted_keys).sum()))  # particles that changed cells
+        calls.append(resort(keys, sorted_keys, *rest))
+        return calls[-1]
+
+    out = []
+    for updating in (False, True):  # always the counting sort / the updating sort if it can
+        monkeypatch.setattr(cells, "resort", counted if updating else lambda *a: False)
+        st = cloud(n_side=30, seed=3, wall_layers=3, rho_spread=(-0.005, 0.01), alpha=0.1,
+                   delta=0.1, gy=-9.81)
+        st.prepare()
+        for _ in range(6):
+            st.step(st.next_dt())
+        out.append((st.f.copy(), st.ik.copy(), st.cell_start.copy()))
+    assert len(calls) == 12 and all(calls)  # two sorts a step, none fell back
+    assert sum(changed) > 0
+    for a, b in zip(*out):
+        np.testing.assert_array_equal(a, b)
