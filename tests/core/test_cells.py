@@ -75,23 +75,31 @@ def _keys(x, y, grid):
     return keys
 
 
-@pytest.mark.parametrize("bands", [1, 2, 3, 7])
-@pytest.mark.parametrize("move, parallel_ok", [(0.9, True), (3.0, False)])
-def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok, bands):
-    rng = np.random.default_rng(7)
+def _moved_after_a_sort(seed, move, fraction=1.0):
+    """3,000 points sorted into cells and stored in that order, then a ``fraction`` of them
+    moved up to ``move`` cells (some out of the box: clamped): (grid, the sort's cell starts,
+    its sorted keys, the new keys, and the counting sort's starts and order of the new keys)."""
+    rng = np.random.default_rng(seed)
     grid = Grid.over(0, 0, 2, 1, 0.1)
     x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
     keys, old_start, order = sorted_into_cells(x, y, grid)
     x, y = x[order], y[order]  # stored in cell order, as after a sort
-    # every particle moves up to ``move`` cells (some out of the box: clamped)
-    x = x + rng.uniform(-move, move, x.size) * grid.size
-    y = y + rng.uniform(-move, move, y.size) * grid.size
+    moving = rng.random(x.size) < fraction
+    x = x + moving * rng.uniform(-move, move, x.size) * grid.size
+    y = y + moving * rng.uniform(-move, move, y.size) * grid.size
     new_keys = _keys(x, y, grid)
     ref_start = np.zeros(grid.ncells + 1, dtype=np.int64)
     ref_order = np.zeros(x.size, dtype=np.int64)
     counting_sort(new_keys, ref_start, np.zeros(grid.ncells, dtype=np.int64), ref_order)
+    return grid, old_start, keys[order], new_keys, ref_start, ref_order
+
+
+@pytest.mark.parametrize("bands", [1, 2, 3, 7])
+@pytest.mark.parametrize("move, parallel_ok", [(0.9, True), (3.0, False)])
+def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok, bands):
+    grid, old_start, _, new_keys, ref_start, ref_order = _moved_after_a_sort(7, move)
     start = np.full(grid.ncells + 1, -1, dtype=np.int64)
-    order = np.full(x.size, -1, dtype=np.int64)
+    order = np.full(new_keys.size, -1, dtype=np.int64)
     bounds = np.zeros(bands + 1, dtype=np.int64)
     band_bounds(old_start, grid.nx, grid.ny, bounds)
     ok = sort_by_bands(new_keys, old_start, grid.nx, grid.ny, bounds,
@@ -106,24 +114,12 @@ def test_band_parallel_sort_equals_the_serial_sort_or_declines(move, parallel_ok
 @pytest.mark.parametrize("move, fraction, budget_ok", [(0.3, 0.05, True), (1.5, 1.0, True),
                                                      (3.0, 1.0, False)])
 def test_resort_equals_the_serial_sort_or_declines_past_its_budget(move, fraction, budget_ok):
-    rng = np.random.default_rng(11)
-    grid = Grid.over(0, 0, 2, 1, 0.1)
-    x, y = rng.uniform(0, 2, 3000), rng.uniform(0, 1, 3000)
-    keys, old_start, order = sorted_into_cells(x, y, grid)
-    x, y = x[order], y[order]  # stored in cell order, as after a sort
-    sorted_keys = keys[order]
-    # a ``fraction`` of the particles move up to ``move`` cells (some out of the box: clamped)
-    moving = rng.random(x.size) < fraction
-    x = x + moving * rng.uniform(-move, move, x.size) * grid.size
-    y = y + moving * rng.uniform(-move, move, y.size) * grid.size
-    new_keys = _keys(x, y, grid)
-    assert 0 < (new_keys != sorted_keys).sum() < x.size
-    ref_start = np.zeros(grid.ncells + 1, dtype=np.int64)
-    ref_order = np.zeros(x.size, dtype=np.int64)
-    counting_sort(new_keys, ref_start, np.zeros(grid.ncells, dtype=np.int64), ref_order)
+    grid, old_start, sorted_keys, new_keys, ref_start, ref_order = _moved_after_a_sort(
+        11, move, fraction)
+    assert 0 < (new_keys != sorted_keys).sum() < new_keys.size
     start = np.full(grid.ncells + 1, -1, dtype=np.int64)
-    order = np.full(x.size, -1, dtype=np.int64)
-    budget = 10**12 if budget_ok else x.size + grid.ncells  # unlimited, or the solver's
+    order = np.full(new_keys.size, -1, dtype=np.int64)
+    budget = 10**12 if budget_ok else new_keys.size + grid.ncells  # unlimited, or the solver's
     ok = resort(new_keys, sorted_keys, old_start, start, order, budget)
     assert ok == budget_ok
     if ok:
