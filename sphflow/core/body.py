@@ -45,6 +45,14 @@ def slots_hold_the_body(ik, slots):
     return True
 
 
+@nb.njit(inline="always", cache=True)
+def rigid_acceleration(ax, ay, alpha, w2, rx, ry):
+    """The acceleration of a rigid body's point at (rx, ry) from its centre of mass, which
+    accelerates with (ax, ay), the body turning with angular acceleration alpha and the
+    square of its angular velocity w2."""
+    return ax - alpha * ry - w2 * rx, ay + alpha * rx - w2 * ry
+
+
 @nb.njit(parallel=True, cache=True)
 def place_body(f, ik, slots, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alpha):
     """Position, velocity and acceleration of every body particle (at the sorted indices
@@ -63,8 +71,7 @@ def place_body(f, ik, slots, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, a
         f[Y, i] = yc + ry
         f[U, i] = ub - omega * ry
         f[V, i] = vb + omega * rx
-        f[AX, i] = axb - alpha * ry - w2 * rx
-        f[AY, i] = ayb + alpha * rx - w2 * ry
+        f[AX, i], f[AY, i] = rigid_acceleration(axb, ayb, alpha, w2, rx, ry)
 
 
 @nb.njit(cache=True)
@@ -92,8 +99,7 @@ def side_points(s, side, cos_b, sin_b, xk, yk, theta, xc, yc, axc, ayc, alpha, o
         out[3, k] = sn * tx0 + c * sin_b
         rx = x - xc  # from the centre of mass
         ry = y - yc
-        out[4, k] = axc - alpha * ry - w2 * rx
-        out[5, k] = ayc + alpha * rx - w2 * ry
+        out[4, k], out[5, k] = rigid_acceleration(axc, ayc, alpha, w2, rx, ry)
     return out
 
 
