@@ -133,16 +133,11 @@ def resort(keys, sorted_keys, old_start, cell_start, order, budget):
     for k in range(n):
         key = keys[k]
         was = sorted_keys[k]  # slot k's key at the previous sort (not yet overwritten)
-        if was < key:  # the cells was + 1 .. key start one particle earlier
-            for c in range(was + 1, key + 1):
-                cell_start[c] -= 1
-            work += key - was
-            if work > budget:
-                return False
-        elif was > key:  # and the cells key + 1 .. was one later
-            for c in range(key + 1, was + 1):
-                cell_start[c] += 1
-            work += was - key
+        if was != key:  # the cells between start one particle earlier (moved up) or later
+            lo, hi, shift = (was, key, -1) if was < key else (key, was, 1)
+            for c in range(lo + 1, hi + 1):
+                cell_start[c] += shift
+            work += hi - lo
             if work > budget:
                 return False
         if key >= last:  # in order: the usual case, without reading back what was stored
