@@ -24,6 +24,7 @@ MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
 PARALLEL_NAMES = ("gather", "strips", "blocks")
 SHIFTING_SPEEDS = ("local", "max")
+SHIFTING_WALLS = ("hold", "shift")
 CFL_SPEEDS = ("relative", "absolute")
 WALL_VISCOSITIES = ("full", "normal")
 PRECISION_NAMES = ("double", "single")  # particles.nc: float64 | float32
@@ -86,8 +87,9 @@ class SolverConf:
     strip_factor: float = MISSING  # strips of height H > 2 s h
     block_width: int = MISSING  # blocks: cell columns (of 2h) per block
     tensile: float = MISSING  # artificial stress eps under negative pressure; 0 = off
-    shifting: float = MISSING  # particle shifting coefficient C; 0 = off
-    shifting_speed: str = MISSING  # local | max
+    shifting: Optional[float] = MISSING  # shifting coefficient C; 0 = off; None: the scene's
+    shifting_speed: Optional[str] = MISSING  # local | max; None: the scene's
+    shifting_walls: str = MISSING  # hold (no shift within a wall's or body's support) | shift
 
 
 @dataclass
@@ -262,8 +264,9 @@ class RunSpec:
     strip_factor: float
     block_width: int
     tensile: float
-    shifting: float
-    shifting_speed: str
+    shifting: float  # the scene's when the config's is null
+    shifting_speed: str  # the same
+    shifting_walls: str
     guard: dict
     config_yaml: str
     checkpoint_minutes: float = 0.0
@@ -385,9 +388,18 @@ def validate(cfg) -> RunSpec:
                           "100000 (cell columns per block)", 2, 100_000, integer=True)
     tensile = _number("solver.tensile", s.tensile, "a number from 0 to 1 (0: off; 0.2 is "
                       "Monaghan's)", 0.0, 1.0)
-    shifting = _number("solver.shifting", s.shifting, "a number from 0 to 20 (0: off; 1-2 is "
-                       "usual)", 0.0, 20.0)
-    shifting_speed = _choice("solver.shifting_speed", s.shifting_speed, SHIFTING_SPEEDS)
+    shifting = _number("solver.shifting", s.shifting, "a number from 0 to 20 (0: off; 1-4 is "
+                       "usual; or null: the scene's)", 0.0, 20.0, optional=True)
+    shifting_speed = _choice("solver.shifting_speed", s.shifting_speed, SHIFTING_SPEEDS + (None,))
+    shifting_walls = _choice("solver.shifting_walls", s.shifting_walls, SHIFTING_WALLS)
+    if shifting is None or shifting_speed is None:  # the scene's, recorded as such
+        from .scenes import get_class
+
+        scene_class = get_class(cfg.scene._target_)
+        shifting = scene_class.shifting if shifting is None else shifting
+        shifting_speed = scene_class.shifting_speed if shifting_speed is None else shifting_speed
+        cfg = OmegaConf.merge(cfg, {"solver": {"shifting": shifting,
+                                               "shifting_speed": shifting_speed}})
     gd = cfg.guard
     guard = {
         "rho_band": _number("guard.rho_band", gd.rho_band, "a number in (0, 1)", 0.0, 1.0,
@@ -406,7 +418,7 @@ def validate(cfg) -> RunSpec:
         cfl_speed=cfl_speed, c0_factor=c0_factor, c0=c0, alpha=alpha, wall_alpha=wall_alpha,
         wall_viscosity=wall_viscosity, delta=delta, rho0=rho0, parallel=parallel,
         strip_factor=strip_factor, block_width=block_width, tensile=tensile, shifting=shifting,
-        shifting_speed=shifting_speed, guard=guard,
+        shifting_speed=shifting_speed, shifting_walls=shifting_walls, guard=guard,
         config_yaml=OmegaConf.to_yaml(cfg, resolve=True),
         checkpoint_minutes=checkpoint_minutes, resume=resume, surface_dt=surface_dt,
         precision=_choice("output.precision", out.precision, PRECISION_NAMES),
@@ -421,6 +433,7 @@ RESUMABLE_KEYS = ("threads", "t_end", "repeat", "resume", "output.progress",
 # keys added since checkpoints began, each with the value that gives the runs made before it:
 # a checkpoint whose config lacks one is read as having that value (preflight._physics_values)
 LATER_KEYS = {"solver.shifting": 0.0, "solver.shifting_speed": "local",
+              "solver.shifting_walls": "shift",
               "output.precision": "double", "output.compression": 0,
               "solver.wall_alpha": None, "solver.wall_viscosity": "full",
               "solver.cfl_speed": "absolute"}

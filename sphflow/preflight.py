@@ -331,7 +331,8 @@ def _make_plan(spec):
                     cfl_speed=spec.cfl_speed, parallel=spec.parallel,
                     strip_factor=spec.strip_factor, block_width=spec.block_width,
                     tensile=spec.tensile, shifting=spec.shifting,
-                    shifting_speed=spec.shifting_speed, dx=dx)
+                    shifting_speed=spec.shifting_speed, shifting_walls=spec.shifting_walls,
+                    dx=dx)
     # end time and snapshot interval must each span at least one time step (the first
     # step's acoustic limit)
     dt0 = params.cfl * params.h / (params.c0 + scene.v_ref())

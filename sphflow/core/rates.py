@@ -45,6 +45,7 @@ from .cells import cell_of, row_span, stencil_rows
 from .eos import density, pressure
 from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, WALL, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
+from .shifting import WALL_ROW
 
 NCHUNK = 256  # fixed chunking of reductions: independent of the thread count
 R_CLUMP = 0.2  # the shifting's anti-clumping R (Sun et al. 2017, with exponent 4)
@@ -222,7 +223,8 @@ def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
 @nb.njit(parallel=True, cache=True)
 def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting, conc):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours);
-    with ``shifting``, its concentration sums too (``conc[0:3]``)."""
+    with ``shifting``, its concentration sums too (``conc[0:3]``) and whether a wall or body
+    particle is within its support (``conc[WALL_ROW]``)."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
@@ -257,6 +259,7 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
         cgx = 0.0
         cgy = 0.0
         cdiv = 0.0
+        touch = 0.0
         ry0, ry1 = stencil_rows(cy, grid)
         for ry in range(ry0, ry1):
             j0, j1 = row_span(cell_start, grid, ry, cx)
@@ -286,10 +289,13 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
                     cgx += a * volj * dx
                     cgy += a * volj * dy
                     cdiv -= d * volj
+                    if kind[j] != FLUID:
+                        touch = 1.0
         if shifting:
             conc[0, i] = cgx
             conc[1, i] = cgy
             conc[2, i] = cdiv
+            conc[WALL_ROW, i] = touch
         f[AX, i] = ax + c.gx
         f[AY, i] = ay + c.gy
         f[DRHO, i] = dr

@@ -42,6 +42,8 @@ from .cells import cell_of, row_span, stencil_rows
 from .fields import FLUID, KIND, M, RHO, U, V, X, Y
 from .kernels import SUPPORT, kernel_w
 
+ROWS = 6  # the work array: concentration gradient (0, 1), div r (2), shift (3, 4), WALL_ROW
+WALL_ROW = 5  # 1 where a fluid particle has a wall or body particle within its support, else 0
 SPLASH = 0.75
 SURFACE = 1.5
 NEAR_SURFACE = 1.9
@@ -49,7 +51,7 @@ CAP = 0.1  # largest shift per step, in h
 
 
 @nb.njit(parallel=True, cache=True)
-def shift_vectors(f, ik, cell_start, grid, c, kernel, scale, speed_floor, work):
+def shift_vectors(f, ik, cell_start, grid, c, kernel, scale, speed_floor, hold_walls, work):
     """``work[3], work[4]``: the shift of every fluid particle (0 for the others) with ``scale``
     = C h dt times the particle's speed or ``speed_floor`` if larger (0: the particle's own
     speed; the flow's largest: Sun et al.'s), from the concentration gradient and div r that the
@@ -57,7 +59,8 @@ def shift_vectors(f, ik, cell_start, grid, c, kernel, scale, speed_floor, work):
     with ``shifting``). Near the surface its normal at a particle is taken from its fluid
     neighbours' gradients (their kernel-weighted sum, ``surface_normal``): a particle's own
     gradient is its shift's direction, and projecting a shift on the plane normal to itself
-    would leave nothing."""
+    would leave nothing. With ``hold_walls`` a particle with a wall or body particle within its
+    support (``work[WALL_ROW]``, from the same pair loop) is not shifted."""
     kernel = nb.literally(kernel)
     kind = ik[KIND]
     inv_h = 1.0 / c.h
@@ -67,7 +70,7 @@ def shift_vectors(f, ik, cell_start, grid, c, kernel, scale, speed_floor, work):
         work[3, i] = 0.0
         work[4, i] = 0.0
         div = work[2, i]
-        if kind[i] != FLUID or div < SPLASH:
+        if kind[i] != FLUID or div < SPLASH or (hold_walls and work[WALL_ROW, i] != 0.0):
             continue
         speed = max(math.sqrt(f[U, i] * f[U, i] + f[V, i] * f[V, i]), speed_floor)
         sx = -scale * speed * work[0, i]

@@ -73,6 +73,7 @@ class Params:
     shifting: float  # particle shifting coefficient C (core.shifting); 0 = off
     shifting_speed: str  # local (each particle's |u|) | max (the flow's largest, Sun et al.)
     dx: float  # particle spacing (the tensile correction's and the shifting's W(dx))
+    shifting_walls: str  # hold (no shift within a wall's or body's support) | shift
 
     @property
     def b(self):
@@ -141,9 +142,9 @@ class Stepper:
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
         self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
-        # with shifting: the concentration gradient, div r and the shift of a step, summed and
-        # computed at its half step
-        self.shift = np.zeros((5, n if self.use_shifting else 0))
+        # with shifting: the concentration gradient, div r, the shift of a step and the
+        # wall-contact flag, summed and computed at its half step (core.shifting's rows)
+        self.shift = np.zeros((shifting.ROWS, n if self.use_shifting else 0))
         if self.use_shifting:
             self._shift_vectors = specialise(shifting.shift_vectors,
                                              self._shift_args(0.0, 0.0), ("kernel",))
@@ -185,7 +186,7 @@ class Stepper:
 
     def _shift_args(self, scale, speed_floor):
         return (self.f, self.ik, self.cell_start, self.grid, self.constants, self.params.kernel,
-                scale, speed_floor, self.shift)
+                scale, speed_floor, self.params.shifting_walls == "hold", self.shift)
 
     def _rate_args(self, shifting=False):
         return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,

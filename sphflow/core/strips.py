@@ -37,6 +37,7 @@ from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
 from .rates import concentration_weight, pair_loop, pair_terms
+from .shifting import WALL_ROW
 
 
 def strip_rows(strip_factor, reach=1):
@@ -184,6 +185,8 @@ def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_
             conc[0, j] -= a * voli * dx
             conc[1, j] -= a * voli * dy
             conc[2, j] -= d * voli
+        if not both:  # the pair's fluid particle has a wall or body particle in its support
+            conc[WALL_ROW, i if ki == FLUID else j] = 1.0
 
 
 @nb.njit(parallel=True, cache=True)
@@ -202,6 +205,7 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
                 conc[0, i] = 0.0
                 conc[1, i] = 0.0
                 conc[2, i] = 0.0
+                conc[WALL_ROW, i] = 0.0
 
 
 @nb.njit(inline="always", cache=True)
@@ -263,6 +267,7 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
                 conc[0, i] = 0.0
                 conc[1, i] = 0.0
                 conc[2, i] = 0.0
+                conc[WALL_ROW, i] = 0.0
     ncx, ncy = grid.nx, grid.ny
     nstrips = (ncy + rows - 1) // rows
     for colour in range(2):

@@ -96,7 +96,7 @@ def test_no_particle_moves_more_than_the_cap_in_one_step():
 
 def test_walls_are_not_shifted_and_push_the_fluid_off():
     st = _moving(cloud(n_side=14, jitter=0.0, speed=0.0, rho_spread=(0, 0), wall_layers=3,
-                       shifting=4.0))
+                       shifting=4.0, shifting_walls="shift"))
     sx, sy = _shift(st, 1e-3)
     kind = st.ik[KIND]
     assert (sx[kind != FLUID] == 0).all() and (sy[kind != FLUID] == 0).all()
@@ -105,6 +105,29 @@ def test_walls_are_not_shifted_and_push_the_fluid_off():
     first = ((kind == FLUID) & np.isclose(st.f[Y], 0.5 * DX) &
              (np.abs(st.f[X] - 7 * DX) < 4 * DX))
     assert first.sum() == 8 and sy[first].min() >= -1e-12
+
+
+@pytest.mark.parametrize("parallel", ["gather", "strips", "blocks"])
+def test_holding_leaves_the_particles_in_a_walls_support_where_they_are(parallel):
+    shifts = {}
+    for mode in ("hold", "shift"):
+        st = _moving(cloud(n_side=16, jitter=0.3, wall_layers=3, shifting=4.0,
+                           shifting_walls=mode, parallel=parallel, block_width=3))
+        shifts[mode] = _shift(st, 1e-3)
+        x, y, kind = st.f[X], st.f[Y], st.ik[KIND]
+    walls = kind != FLUID
+    # a fluid particle within the support (2h) of some wall particle, by brute force
+    d2 = (x[:, None] - x[walls][None, :]) ** 2 + (y[:, None] - y[walls][None, :]) ** 2
+    touching = (kind == FLUID) & (d2.min(axis=1) < (2.0 * st.params.h) ** 2)
+    np.testing.assert_array_equal(st.shift[shifting.WALL_ROW], touching.astype(float))
+    held = np.hypot(*shifts["hold"])
+    free = np.hypot(*shifts["shift"])
+    assert touching.sum() > 16 and (held[touching] == 0).all() and free[touching].max() > 0
+    # the others are shifted as they would be without the key, bitwise
+    others = (kind == FLUID) & ~touching
+    for a, b in zip(shifts["hold"], shifts["shift"]):
+        np.testing.assert_array_equal(a[others], b[others])
+    assert free[others].max() > 0
 
 
 @pytest.mark.parametrize("parallel", ["gather", "strips", "blocks"])
@@ -138,4 +161,4 @@ def test_without_shifting_nothing_of_it_is_built_or_timed():
     assert st.shift.size == 0 and st._fluid_rates_shifting is None
     assert "shifting" not in st.timers
     on = cloud(n_side=8, shifting=1.0)
-    assert on.shift.shape == (5, on.n) and "shifting" in on.timers
+    assert on.shift.shape == (shifting.ROWS, on.n) and "shifting" in on.timers
