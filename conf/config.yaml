@@ -51,8 +51,8 @@ hydra:
       Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl,
       solver.cfl_speed (relative|absolute), solver.c0_factor, solver.c0, solver.alpha,
       solver.wall_alpha, solver.wall_viscosity (full|normal|null), solver.delta,
-      solver.tensile, solver.shifting (null: the scene's), solver.shifting_speed
-      (local|max|null), solver.shifting_walls (hold|shift), solver.rho0,
+      solver.tensile, solver.shifting, solver.shifting_speed (local|max),
+      solver.shifting_walls (shift|hold), solver.rho0,
       solver.parallel (strips|gather|blocks), solver.strip_factor, solver.block_width.
       Files and their variables: README.
       Hydra's own options: sphflow --hydra-help

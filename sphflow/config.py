@@ -24,7 +24,7 @@ MAX_SIZE = 50_000_000
 KERNEL_NAMES = ("wendland", "cubic")
 PARALLEL_NAMES = ("gather", "strips", "blocks")
 SHIFTING_SPEEDS = ("local", "max")
-SHIFTING_WALLS = ("hold", "shift")
+SHIFTING_WALLS = ("shift", "hold")
 CFL_SPEEDS = ("relative", "absolute")
 WALL_VISCOSITIES = ("full", "normal")
 PRECISION_NAMES = ("double", "single")  # particles.nc: float64 | float32
@@ -87,8 +87,8 @@ class SolverConf:
     strip_factor: float = MISSING  # strips of height H > 2 s h
     block_width: int = MISSING  # blocks: cell columns (of 2h) per block
     tensile: float = MISSING  # artificial stress eps under negative pressure; 0 = off
-    shifting: Optional[float] = MISSING  # shifting coefficient C; 0 = off; None: the scene's
-    shifting_speed: Optional[str] = MISSING  # local | max; None: the scene's
+    shifting: float = MISSING  # particle shifting coefficient C; 0 = off
+    shifting_speed: str = MISSING  # local | max
     shifting_walls: str = MISSING  # hold (no shift within a wall's or body's support) | shift
 
 
@@ -264,8 +264,8 @@ class RunSpec:
     strip_factor: float
     block_width: int
     tensile: float
-    shifting: float  # the scene's when the config's is null
-    shifting_speed: str  # the same
+    shifting: float
+    shifting_speed: str
     shifting_walls: str
     guard: dict
     config_yaml: str
@@ -389,17 +389,9 @@ def validate(cfg) -> RunSpec:
     tensile = _number("solver.tensile", s.tensile, "a number from 0 to 1 (0: off; 0.2 is "
                       "Monaghan's)", 0.0, 1.0)
     shifting = _number("solver.shifting", s.shifting, "a number from 0 to 20 (0: off; 1-4 is "
-                       "usual; or null: the scene's)", 0.0, 20.0, optional=True)
-    shifting_speed = _choice("solver.shifting_speed", s.shifting_speed, SHIFTING_SPEEDS + (None,))
+                       "usual)", 0.0, 20.0)
+    shifting_speed = _choice("solver.shifting_speed", s.shifting_speed, SHIFTING_SPEEDS)
     shifting_walls = _choice("solver.shifting_walls", s.shifting_walls, SHIFTING_WALLS)
-    if shifting is None or shifting_speed is None:  # the scene's, recorded as such
-        from .scenes import get_class
-
-        scene_class = get_class(cfg.scene._target_)
-        shifting = scene_class.shifting if shifting is None else shifting
-        shifting_speed = scene_class.shifting_speed if shifting_speed is None else shifting_speed
-        cfg = OmegaConf.merge(cfg, {"solver": {"shifting": shifting,
-                                               "shifting_speed": shifting_speed}})
     gd = cfg.guard
     guard = {
         "rho_band": _number("guard.rho_band", gd.rho_band, "a number in (0, 1)", 0.0, 1.0,

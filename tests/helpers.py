@@ -20,7 +20,7 @@ def params(dx=DX, **overrides):
     values = dict(h=1.3 * dx, c0=20.0, rho0=1000.0, alpha=0.1, wall_viscosity="full", delta=0.0,
                   kernel=WENDLAND, gx=0.0, gy=0.0, cfl=0.25, cfl_speed="absolute",
                   parallel="gather", strip_factor=1.5, block_width=8, tensile=0.0, shifting=0.0,
-                  shifting_speed="local", shifting_walls="hold", dx=dx)
+                  shifting_speed="local", shifting_walls="shift", dx=dx)
     values.update(overrides)
     if "wall_alpha" not in overrides:
         values["wall_alpha"] = values["alpha"]

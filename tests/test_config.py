@@ -48,6 +48,7 @@ def test_scene_names_come_from_conf():
     ("solver.shifting_walls=slide", "solver.shifting_walls"),
     ("solver.shifting_speed=fast", "solver.shifting_speed"),
     ("solver.shifting=-1", "solver.shifting"),
+    ("solver.shifting=21", "solver.shifting"),
     ("solver.cfl_speed=fast", "solver.cfl_speed"),
     ("solver.parallel=blocks solver.block_width=1", "solver.block_width"),
     ("solver.block_width=100001", "solver.block_width"),
@@ -87,20 +88,7 @@ def test_wall_viscosity_null_is_the_scene_s_choice_and_is_recorded_as_such():
     assert run_spec(["solver.alpha=0.2", "solver.wall_alpha=0.05"]).wall_alpha == 0.05
 
 
-def test_shifting_null_is_the_scene_s_choice_and_is_recorded_as_such():
-    from omegaconf import OmegaConf
-
-    for overrides, want in ((["scene=wedge"], (4.0, "max", "hold")),
-                            (["scene=wedge_forced"], (4.0, "max", "hold")),
-                            (["scene=wedge_yettou"], (4.0, "max", "hold")),
-                            (["scene=dam_break"], (0.0, "local", "hold")),
-                            (["scene=hydrostatic"], (0.0, "local", "hold")),
-                            (["scene=dam_break_buchner"], (0.0, "local", "hold")),
-                            (["scene=wedge", "solver.shifting=0"], (0.0, "max", "hold")),
-                            (["scene=dam_break", "solver.shifting=2"], (2.0, "local", "hold")),
-                            (["solver.shifting_speed=local", "solver.shifting_walls=shift"],
-                             (4.0, "local", "shift"))):
-        spec = run_spec(overrides)
-        assert (spec.shifting, spec.shifting_speed, spec.shifting_walls) == want, overrides
-        solver = OmegaConf.create(spec.config_yaml).solver  # a checkpoint holds the values
-        assert (solver.shifting, solver.shifting_speed, solver.shifting_walls) == want
+def test_shifting_walls_defaults_to_shifting_every_particle_and_can_hold():
+    assert run_spec([]).shifting_walls == "shift"
+    spec = run_spec(["solver.shifting=4", "solver.shifting_walls=hold"])
+    assert (spec.shifting, spec.shifting_walls) == (4.0, "hold")

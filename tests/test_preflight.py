@@ -59,15 +59,13 @@ def test_a_checkpoint_from_before_a_later_key_resumes_at_its_old_value():
         del old[parent][leaf]
     saved = SimpleNamespace(config=OmegaConf.to_yaml(old), t=0.0)
     # a later key whose default is not the value of old (cfl_speed: relative since
-    # 2026-12-15; the wedge's shifting since shifting_walls) is pinned to the old one, as a
-    # changed default is
+    # 2026-12-15) is pinned to the old one, as a changed default is
     pinned = preflight.pinned_values(saved, spec, given={"resume": None})
-    assert pinned == ["solver.shifting=0.0", "solver.shifting_speed=local",
-                      "solver.shifting_walls=shift", "solver.cfl_speed=absolute"]
+    assert pinned == ["solver.cfl_speed=absolute"]
     assert preflight.resume_conflict(saved, spec) is not None
     spec = run_spec(["scene=wedge", "size=tiny", *pinned])
     assert preflight.resume_conflict(saved, spec) is None
-    changed = run_spec(["scene=wedge", "size=tiny", *pinned[1:], "solver.shifting=1"])
+    changed = run_spec(["scene=wedge", "size=tiny", "solver.shifting=1", *pinned])
     assert "solver.shifting=1.0 is not allowed" in preflight.resume_conflict(saved, changed)
 
 

@@ -285,15 +285,11 @@ class Scene(abc.ABC):
     finished run: ``score``. Each defaults to nothing, so a scene pays for no feature it does
     not use. ``wall_viscosity`` is the scene's choice of ``solver.wall_viscosity`` when that
     key is null: ``full`` (the artificial viscosity acts on all of the relative velocity of a
-    fluid-wall pair) or ``normal`` (on its part across the tank's walls only: free slip).
-    ``shifting`` and ``shifting_speed`` are its choices of ``solver.shifting`` and
-    ``solver.shifting_speed`` when those are null (no shifting here; the wedges shift)."""
+    fluid-wall pair) or ``normal`` (on its part across the tank's walls only: free slip)."""
 
     name = "scene"
     driven = False
     wall_viscosity = "full"
-    shifting = 0.0
-    shifting_speed = "local"
     default_t_end: float
     default_output_dt: float
 

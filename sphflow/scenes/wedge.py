@@ -45,10 +45,6 @@ PLANAR_KINEMATICS = {
 
 class Wedge(TankScene):
     name = "wedge"
-    # shifting in the flow's largest speed, none within a wall's or body's support: the jets
-    # beyond the chines at zero pressure (analysis/RESULTS.md, "Shifting held off the walls")
-    shifting = 4.0
-    shifting_speed = "max"
 
     def __init__(self, *, deadrise, breadth, mass, v0, drop_height, tank_width, water_depth,
                  dof, heel, motion, reference, t_end, output_dt, gravity, gauges, surface_dt):

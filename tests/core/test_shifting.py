@@ -96,7 +96,7 @@ def test_no_particle_moves_more_than_the_cap_in_one_step():
 
 def test_walls_are_not_shifted_and_push_the_fluid_off():
     st = _moving(cloud(n_side=14, jitter=0.0, speed=0.0, rho_spread=(0, 0), wall_layers=3,
-                       shifting=4.0, shifting_walls="shift"))
+                       shifting=4.0))
     sx, sy = _shift(st, 1e-3)
     kind = st.ik[KIND]
     assert (sx[kind != FLUID] == 0).all() and (sy[kind != FLUID] == 0).all()
@@ -130,11 +130,12 @@ def test_holding_leaves_the_particles_in_a_walls_support_where_they_are(parallel
     assert free[others].max() > 0
 
 
+@pytest.mark.parametrize("walls", ["shift", "hold"])
 @pytest.mark.parametrize("parallel", ["gather", "strips", "blocks"])
-def test_shifted_steps_are_bitwise_the_same_on_one_and_two_threads(parallel):
+def test_shifted_steps_are_bitwise_the_same_on_one_and_two_threads(parallel, walls):
     def run():
         st = cloud(n_side=20, jitter=0.25, shifting=4.0, parallel=parallel, block_width=3,
-                   wall_layers=3, body="heave")
+                   wall_layers=3, body="heave", shifting_walls=walls)
         st.prepare()
         for _ in range(10):
             st.step(0.2 * st.next_dt())
