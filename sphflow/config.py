@@ -89,7 +89,7 @@ class SolverConf:
     tensile: float = MISSING  # artificial stress eps under negative pressure; 0 = off
     shifting: float = MISSING  # particle shifting coefficient C; 0 = off
     shifting_speed: str = MISSING  # local | max
-    shifting_walls: str = MISSING  # hold (no shift within a wall's or body's support) | shift
+    shifting_walls: str = MISSING  # shift | hold (no shift within a wall's or body's support)
 
 
 @dataclass

@@ -73,7 +73,7 @@ class Params:
     shifting: float  # particle shifting coefficient C (core.shifting); 0 = off
     shifting_speed: str  # local (each particle's |u|) | max (the flow's largest, Sun et al.)
     dx: float  # particle spacing (the tensile correction's and the shifting's W(dx))
-    shifting_walls: str  # hold (no shift within a wall's or body's support) | shift
+    shifting_walls: str  # shift (every fluid particle) | hold (none within a wall's support)
 
     @property
     def b(self):
