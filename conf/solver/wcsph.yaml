@@ -12,7 +12,7 @@ delta: 0.1         # density diffusion (Molteni & Colagrossi 2009, hydrostatic p
 rho0: 1000.0       # reference density, kg/m^3
 shifting: 0.0      # particle shifting (Sun et al. 2017 form, free surface respected): dr = -C h |u| dt sum [1 + 0.2 (W/W(dx))^4] grad W V; C here; 0 = off (compiled out)
 shifting_speed: local  # the shifting's speed: local (each particle's |u|, Skillen et al. 2013) | max (the flow's largest, Sun et al. 2017)
-shifting_walls: shift  # shift (every fluid particle) | hold (a fluid particle with a wall or body particle within its support is not shifted: quieter gauges, analysis/RESULTS.md)
+shifting_walls: shift  # shift (every fluid particle) | hold (a fluid particle with a wall or body particle within its support is not shifted: quieter wedge gauges than shift, analysis/RESULTS.md)
 tensile: 0.0       # tensile correction: artificial stress eps under negative pressure (Monaghan 2000; 0.2 typical); 0 = off
 parallel: strips   # strips (the paper's: pairs once, strips by colour; the faster here) | gather (each particle sums its neighbours) | blocks (strips cut into blocks: 4 colours, more parallel work for many threads)
 strip_factor: 1.5  # strips and blocks: height H > 2 s h, i.e. floor(s) + 1 cell rows of 2h
