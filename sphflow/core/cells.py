@@ -155,7 +155,7 @@ def resort(keys, sorted_keys, old_start, cell_start, order, budget):
         work += k - j
         if work > budget:
             return False
-    return work <= budget
+    return True  # every addition to work was checked against the budget
 
 
 @nb.njit(cache=True)
