@@ -241,14 +241,12 @@ class Wedge(TankScene):
                                  breadth=self.breadth)
         return vk, wg
 
-    def similarity_peak(self, surface, rho0, dx):
-        """The pressure peak of a constant-speed entry in similarity variables, from the
-        surface records: for every record in the similarity window (from when V t spans ten
-        particle spacings, after the first-contact acoustic phase, to 80% of Wagner's
-        chine-wetting time), the profile averaged over the two sides (a symmetric entry:
-        half the noise), its largest Cp = p / (0.5 rho0 V^2) and the height of that station
-        above the calm surface over V t. Returns (t after contact, Cp_max, eta_max) of those
-        records."""
+    def similarity_profiles(self, surface, rho0, dx):
+        """The records of a constant-speed entry in the similarity window (from when V t spans
+        ten particle spacings, after the first-contact acoustic phase, to 80% of Wagner's
+        chine-wetting time) in similarity variables, each profile averaged over the two sides (a
+        symmetric entry: half the noise): (t after contact, Cp = p / (0.5 rho0 V^2), eta =
+        z / (V t)), the last two (record, station) from keel to chine."""
         V = self.v0
         tau = np.asarray(surface["time"]) - self.t_contact
         t_chine = 0.5 * self.breadth * 2.0 * math.tan(self.beta) / (math.pi * V)
@@ -257,10 +255,17 @@ class Wedge(TankScene):
         left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
         p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
         z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
-        peak = np.argmax(p, axis=1)
-        k = np.arange(rows.size)
-        return (tau[rows], p[k, peak] / (0.5 * rho0 * V * V),
-                z[k, peak] / (V * tau[rows]))
+        return tau[rows], p / (0.5 * rho0 * V * V), z / (V * tau[rows])[:, None]
+
+    def similarity_peak(self, surface, rho0, dx):
+        """The pressure peak of a constant-speed entry in similarity variables, from the
+        surface records of the similarity window (``similarity_profiles``): every record's
+        largest Cp and the height eta = z / (V t) of its station. Returns (t after contact,
+        Cp_max, eta_max) of those records."""
+        tau, cp, eta = self.similarity_profiles(surface, rho0, dx)
+        peak = np.argmax(cp, axis=1)
+        k = np.arange(tau.size)
+        return tau, cp[k, peak], eta[k, peak]
 
     def pressure_scores(self, surface, series, rho0, dx):
         """A forced entry's pressure and force in similarity variables over the similarity

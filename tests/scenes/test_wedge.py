@@ -139,6 +139,29 @@ def test_the_similarity_peak_is_found_where_a_synthetic_profile_puts_it():
     assert abs(np.median(eta_max) - 0.42) < 0.01
 
 
+def test_the_similarity_profiles_average_the_two_sides_in_similarity_variables():
+    """Each record of the window is the mean of the two sides, in Cp and eta = z / (V t)."""
+    scene = make_scene("wedge_forced", "scene.deadrise=30")
+    V, dx, rho = scene.v0, 0.002, 1000.0
+    times = np.linspace(0.0, 0.04, 81)
+    n = 40
+    s = (np.arange(n) + 0.5) * scene.side_length() / n
+    z = s[None] * math.sin(scene.beta) - V * times[:, None]
+    left = 1000.0 * (1.0 + s[None] + times[:, None])
+    right = 3.0 * left  # the mean of the sides is twice the left's
+    surface = {"time": times, "side": np.r_[-np.ones(n), np.ones(n)],
+               "p": np.hstack([left, right]), "z": np.hstack([z - 0.001, z + 0.001])}
+    t, cp, eta = scene.similarity_profiles(surface, rho, dx)
+    rows = np.flatnonzero(np.isin(times, t + scene.t_contact))
+    assert rows.size == t.size > 0 and cp.shape == eta.shape == (t.size, n)
+    np.testing.assert_allclose(cp, 2.0 * left[rows] / (0.5 * rho * V * V))
+    np.testing.assert_allclose(eta, z[rows] / (V * t[:, None]))
+    # the peak is the largest of each record's profile, at its height
+    t2, cp_max, eta_max = scene.similarity_peak(surface, rho, dx)
+    np.testing.assert_array_equal(cp_max, cp[:, -1])
+    np.testing.assert_array_equal(eta_max, eta[:, -1])
+
+
 @pytest.mark.slow
 def test_a_forced_entry_reports_its_pressure_peak_and_force_in_similarity_variables(tmp_path):
     spec = run_spec(["scene=wedge_forced", "scene.deadrise=30", "scene.gravity=false",
