@@ -92,3 +92,30 @@ def test_shifting_walls_defaults_to_shifting_every_particle_and_can_hold():
     assert run_spec([]).shifting_walls == "shift"
     spec = run_spec(["solver.shifting=4", "solver.shifting_walls=hold"])
     assert (spec.shifting, spec.shifting_walls) == (4.0, "hold")
+
+
+def _experiments():
+    from sphflow.config import conf_dir
+
+    return sorted(p.stem for p in (conf_dir() / "experiment").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("name", _experiments())
+def test_every_experiment_s_sweep_composes_and_validates_at_each_value(name):
+    """Each value a named experiment sweeps (``conf/experiment``) names a key the config has
+    (Hydra refuses an unknown one) and gives a valid run: a typo in a sweep is found here, not
+    an hour into it."""
+    from hydra import compose, initialize_config_dir
+
+    from sphflow.config import conf_dir, register
+
+    register()
+    with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[f"+experiment={name}"],
+                      return_hydra_config=True)
+        params = dict(cfg.hydra.sweeper.params)
+        assert params, f"{name} sweeps nothing"
+        for key, values in params.items():
+            for value in str(values).split(","):
+                validate(compose(config_name="config",
+                                 overrides=[f"+experiment={name}", f"{key}={value}"]))
