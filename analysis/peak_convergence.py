@@ -8,7 +8,7 @@ own attributes; computed from `surface.nc`, so a run the guard stopped after the
 scored too) over Zhao & Faltinsen's values, against the particle count, and Cp_max's error
 (signed) against the wall time of the run's time loop (`wall_time_s`: what a user waits for that
 accuracy, less compilation), one line per deadrise and setting (the kernel and its h / dx,
-`solver.shifting`, `shifting_speed`, `shifting_walls`). Writes peak_convergence.png and
+c0 / v0, `solver.shifting`, `shifting_speed`, `shifting_walls`). Writes peak_convergence.png and
 peak_convergence.csv to OUT_DIR.
 
     python analysis/peak_convergence.py OUT_DIR RUN_DIR [RUN_DIR ...]
@@ -47,17 +47,19 @@ def cp_at_height(run_dir, eta):
 
 
 def run_row(run_dir):
-    """The run's particle count, deadrise, setting (kernel, h / dx and shifting), wall time
-    and similarity scores."""
+    """The run's particle count, deadrise, setting (kernel, h / dx, c0 over v0 and shifting),
+    wall time and similarity scores."""
     scores, _ = wedge_pressure(run_dir)
     with open_series(run_dir) as s:
         a = s.attrs
         shifting = ("off" if float(a["shifting"]) == 0.0 else
                     f"C={float(a['shifting']):g} {a['shifting_speed']} {a['shifting_walls']}")
         h_dx = round(float(a["h"]) / float(a["dx"]), 3)
-        setting = f"{a['kernel']} h/dx {h_dx:g}, shifting {shifting}"
+        c0_v0 = round(float(a["c0"]) / float(a["v0"]), 2)
+        setting = f"{a['kernel']} h/dx {h_dx:g}, c0 {c0_v0:g} v0, shifting {shifting}"
         row = {"run": str(run_dir), "n_particles": int(a["n_particles"]),
                "deadrise": float(a["deadrise"]), "kernel": a["kernel"], "h_dx": h_dx,
+               "c0_over_v0": c0_v0,
                "shifting": shifting, "setting": setting, "status": a["status"],
                "wall_time_s": float(a["wall_time_s"])}
     for key in ("cp_max", "eta_max", "cp_max_reference", "eta_max_reference"):
@@ -113,7 +115,7 @@ def main(argv=None):
     fig.tight_layout()
     fig.savefig(out / "peak_convergence.png", dpi=110)
     for r in rows:
-        print(f"{r['deadrise']:g} deg {r['setting']:<44} {r['n_particles']:>8} "
+        print(f"{r['deadrise']:g} deg {r['setting']:<52} {r['n_particles']:>8} "
               f"Cp_max {r['cp_max']:.3f} ({r['cp_max'] / r['cp_max_reference'] - 1:+.1%}) "
               f"eta_max {r['eta_max']:.3f} ({r['eta_max'] / r['eta_max_reference'] - 1:+.1%}) "
               f"Cp at the reference's eta "
