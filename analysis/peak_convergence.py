@@ -1,5 +1,5 @@
 """The similarity peak of forced wedge entries against resolution and run time, grouped by the
-kernel and the shifting.
+solver's setting.
 
 For each run directory given (forced entries, `sphflow scene=wedge_forced scene.gravity=false
 ...`; `sphflow +experiment=peak_convergence` runs a sweep of them), the medians Cp_max and
@@ -8,8 +8,8 @@ own attributes; computed from `surface.nc`, so a run the guard stopped after the
 scored too) over Zhao & Faltinsen's values, against the particle count, and Cp_max's error
 (signed) against the wall time of the run's time loop (`wall_time_s`: what a user waits for that
 accuracy, less compilation), one line per deadrise and setting (the kernel and its h / dx,
-c0 / v0, `solver.shifting`, `shifting_speed`, `shifting_walls`). Writes peak_convergence.png and
-peak_convergence.csv to OUT_DIR.
+c0 / v0, `solver.shifting`, `shifting_speed`, `shifting_walls`, and `wall_alpha` where it is not
+alpha). Writes peak_convergence.png and peak_convergence.csv to OUT_DIR.
 
     python analysis/peak_convergence.py OUT_DIR RUN_DIR [RUN_DIR ...]
 
@@ -47,8 +47,8 @@ def cp_at_height(run_dir, eta):
 
 
 def run_row(run_dir):
-    """The run's particle count, deadrise, setting (kernel, h / dx, c0 over v0 and shifting),
-    wall time and similarity scores."""
+    """The run's particle count, deadrise, setting (kernel, h / dx, c0 over v0, shifting, and
+    wall_alpha where it is not alpha), wall time and similarity scores."""
     scores, _ = wedge_pressure(run_dir)
     with open_series(run_dir) as s:
         a = s.attrs
@@ -57,6 +57,8 @@ def run_row(run_dir):
         h_dx = round(float(a["h"]) / float(a["dx"]), 3)
         c0_v0 = round(float(a["c0"]) / float(a["v0"]), 2)
         setting = f"{a['kernel']} h/dx {h_dx:g}, c0 {c0_v0:g} v0, shifting {shifting}"
+        if float(a["wall_alpha"]) != float(a["alpha"]):
+            setting += f", wall_alpha {float(a['wall_alpha']):g}"
         row = {"run": str(run_dir), "n_particles": int(a["n_particles"]),
                "deadrise": float(a["deadrise"]), "kernel": a["kernel"], "h_dx": h_dx,
                "c0_over_v0": c0_v0,
@@ -83,7 +85,7 @@ def main(argv=None):
     groups = defaultdict(list)
     for r in rows:
         groups[(r["deadrise"], r["setting"])].append(r)
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.6))
+    fig, axes = plt.subplots(1, 3, figsize=(16, 5.4))
     for (deadrise, setting), rs in groups.items():
         n = [r["n_particles"] for r in rs]
         style = ("-o" if rs[0]["shifting"] == "off" else "--s")
@@ -109,10 +111,11 @@ def main(argv=None):
     axes[2].set_ylabel("Cp_max / Zhao & Faltinsen - 1")
     axes[2].grid(alpha=0.3, which="both")
     axes[2].set_title("error against run time")
-    axes[0].legend(fontsize=7)
     axes[0].set_title("similarity peak (median over the window)")
     axes[1].set_title("its height z / (V t)")
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.05 + 0.025 * ((len(labels) + 2) // 3), 1.0, 1.0))
     fig.savefig(out / "peak_convergence.png", dpi=110)
     for r in rows:
         print(f"{r['deadrise']:g} deg {r['setting']:<52} {r['n_particles']:>8} "
