@@ -30,17 +30,16 @@ from matplotlib.ticker import LogLocator, NullFormatter, ScalarFormatter  # noqa
 
 import numpy as np  # noqa: E402
 
-from sphflow.analysis.pressure import run_scene, surface_columns, wedge_pressure  # noqa: E402
+from sphflow.analysis.pressure import wedge_pressure  # noqa: E402
 from sphflow.store import open_series  # noqa: E402
 
 
-def cp_at_height(run_dir, eta):
+def cp_at_height(profiles, eta):
     """The median over the similarity window of each record's Cp at the height eta = z / (V t)
-    (linear between stations): beside Cp_max, whether a peak height off the reference's is a
-    misplaced peak or a flat top that passes through the reference's point."""
-    surface, attrs = surface_columns(run_dir)
-    tau, cp, heights = run_scene(run_dir).similarity_profiles(surface, attrs["rho0"],
-                                                              attrs["dx"])
+    (linear between stations), from the window's profiles (``wedge_pressure``): beside Cp_max,
+    whether a peak height off the reference's is a misplaced peak or a flat top that passes
+    through the reference's point."""
+    tau, cp, heights = profiles
     if tau.size == 0:
         return float("nan")
     return float(np.median([np.interp(eta, heights[k], cp[k]) for k in range(tau.size)]))
@@ -49,7 +48,7 @@ def cp_at_height(run_dir, eta):
 def run_row(run_dir):
     """The run's particle count, deadrise, setting (kernel, h / dx, c0 over v0, shifting, and
     wall_alpha where it is not alpha), wall time and similarity scores."""
-    scores, _ = wedge_pressure(run_dir)
+    scores, profiles = wedge_pressure(run_dir)
     with open_series(run_dir) as s:
         a = s.attrs
         shifting = ("off" if float(a["shifting"]) == 0.0 else
@@ -66,7 +65,7 @@ def run_row(run_dir):
                "wall_time_s": float(a["wall_time_s"])}
     for key in ("cp_max", "eta_max", "cp_max_reference", "eta_max_reference"):
         row[key] = scores.get(key, float("nan"))
-    row["cp_at_eta_reference"] = cp_at_height(run_dir, row["eta_max_reference"])
+    row["cp_at_eta_reference"] = cp_at_height(profiles, row["eta_max_reference"])
     return row
 
 

@@ -30,14 +30,15 @@ def surface_columns(run_dir):
 
 
 def wedge_pressure(run_dir):
-    """(scores, records) of a forced wedge entry: the attributes ``Wedge.pressure_scores``
-    gives, and the similarity window's records (t after contact, Cp_max, eta_max)."""
+    """(scores, profiles) of a forced wedge entry: the attributes ``Wedge.pressure_scores``
+    gives, and the similarity window's side-averaged profiles (t after contact, Cp, eta =
+    z / (V t); ``Wedge.similarity_profiles``)."""
     scene = run_scene(run_dir)
     surface, attrs = surface_columns(run_dir)
     with open_series(run_dir) as s:
         series = {"t": s.t.values, "body_fz": s.body_fz.values}
     scores = scene.pressure_scores(surface, series, attrs["rho0"], attrs["dx"])
-    return scores, scene.similarity_peak(surface, attrs["rho0"], attrs["dx"])
+    return scores, scene.similarity_profiles(surface, attrs["rho0"], attrs["dx"])
 
 
 def wagner_outer_cp(eta, deadrise):
@@ -65,21 +66,16 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03):
                              squeeze=False)
     rows = []
     for ax, run in zip(axes[:, 0], wedges):
-        scores, (tau, _, _) = wedge_pressure(run)
-        surface, attrs = surface_columns(run)
+        scores, (tau, cp, heights) = wedge_pressure(run)
         rows.append({"run": str(run), **scores})
         if tau.size == 0:
             ax.set_title(f"{run.name}: no record in the similarity window")
             continue
-        V, rho, beta = attrs["v0"], attrs["rho0"], attrs["deadrise"]
-        left, right = surface["side"] < 0, surface["side"] > 0
-        t = surface["time"] - attrs["t_contact"]
+        attrs = _attrs(run)
+        beta = attrs["deadrise"]
         for frac in times:
-            k = int(np.argmin(np.abs(t - (tau[0] + frac * (tau[-1] - tau[0])))))
-            p = 0.5 * (surface["p"][k][left] + surface["p"][k][right])
-            z = 0.5 * (surface["z"][k][left] + surface["z"][k][right])
-            ax.plot(z / (V * t[k]), p / (0.5 * rho * V * V), ".-", ms=3, lw=0.8,
-                    label=f"t = {t[k] * 1e3:.1f} ms")
+            k = int(np.argmin(np.abs(tau - (tau[0] + frac * (tau[-1] - tau[0])))))
+            ax.plot(heights[k], cp[k], ".-", ms=3, lw=0.8, label=f"t = {tau[k] * 1e3:.1f} ms")
         eta = np.linspace(-1.0, 0.6, 300)
         ax.plot(eta, wagner_outer_cp(eta, beta), "k--", lw=1, label="Wagner (outer)")
         if "cp_max_reference" in scores:
