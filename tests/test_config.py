@@ -113,9 +113,8 @@ def test_every_experiment_s_sweep_composes_and_validates_at_each_value(name):
     with initialize_config_dir(config_dir=str(conf_dir()), version_base="1.3"):
         cfg = compose(config_name="config", overrides=[f"+experiment={name}"],
                       return_hydra_config=True)
-        params = dict(cfg.hydra.sweeper.params)
-        assert params, f"{name} sweeps nothing"
-        for key, values in params.items():
-            for value in str(values).split(","):
-                validate(compose(config_name="config",
-                                 overrides=[f"+experiment={name}", f"{key}={value}"]))
+    params = dict(cfg.hydra.sweeper.params)
+    assert params, f"{name} sweeps nothing"
+    for key, values in params.items():
+        for value in str(values).split(","):
+            run_spec([f"+experiment={name}", f"{key}={value}"])
