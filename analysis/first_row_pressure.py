@@ -16,9 +16,10 @@ RESULTS.md, "The kernel's h / dx and the slamming peak; the small wedge's jets".
 import sys
 
 import numpy as np
-import xarray as xr
 
-FLUID = 0
+from sphflow.core.fields import FLUID
+from sphflow.store import open_particles, open_surface
+
 BANDS = (1.0, 1.5, 2.5)
 
 
@@ -60,8 +61,7 @@ def main(argv=None):
         sys.exit(__doc__)
     run = argv[0]
     times = [float(t) for t in argv[1:]] or [0.02, 0.03]
-    with xr.open_dataset(f"{run}/particles.nc") as parts, \
-            xr.open_dataset(f"{run}/surface.nc") as surface:
+    with open_particles(run) as parts, open_surface(run) as surface:
         a = surface.attrs
         V, dx, rho0, t0 = a["v0"], a["dx"], a["rho0"], a["t_contact"]
         fluid = parts["kind"].values == FLUID
