@@ -14,6 +14,8 @@ written into the first one.
   bench      bench_speedup.png, .csv, .md              (every sphflow-bench CSV in DIR)
   pressure   pressure.png, pressure.csv  [--time 0.03] (wedges: Cp against z/(Vt), jets;
                                                         gauges and their noise)
+             + pressure_ensemble.png, .csv             (forced entries differing only in
+                                                        scene.drop_height: the scores' spread)
   movie      <run>/movie.gif  [--format gif|mp4 --fps 10]  (every completed run: particles
                                                         coloured by pressure, the body drawn)
 Every kind but bench also writes runs.csv and lists the jobs that did not complete.
@@ -114,11 +116,16 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif",
     elif kind == "pressure":
         import pandas as pd
 
-        from .pressure import pressure_figure
+        from .pressure import pressure_ensembles, pressure_figure
 
-        rows = pressure_figure(done, d / "pressure.png", jet_time=time)
+        computed = {}  # each wedge's scores and profiles, read once for both
+        rows = pressure_figure(done, d / "pressure.png", jet_time=time, computed=computed)
         pd.DataFrame(rows).to_csv(d / "pressure.csv", index=False)
         written += [d / "pressure.png", d / "pressure.csv"]
+        ensembles = pressure_ensembles(done, d / "pressure_ensemble.png", computed)
+        if ensembles:
+            pd.DataFrame(ensembles).to_csv(d / "pressure_ensemble.csv", index=False)
+            written += [d / "pressure_ensemble.png", d / "pressure_ensemble.csv"]
     elif kind == "movie":
         from .movie import write_movie
 

@@ -41,6 +41,165 @@ def wedge_pressure(run_dir):
     return scores, scene.similarity_profiles(surface, attrs["rho0"], attrs["dx"])
 
 
+def ensemble_key(config_yaml):
+    """What a run of a lattice-phase ensemble shares with the others: its physics config
+    (``config.physics_config``) without the keel's drop height, which only moves the body's
+    particle lattice against the fluid's (and the time of contact), and without the output
+    keys."""
+    from omegaconf import OmegaConf
+
+    from ..config import physics_config
+
+    cfg = physics_config(OmegaConf.create(config_yaml))
+    cfg.pop("output", None)
+    cfg.scene.pop("drop_height", None)
+    return OmegaConf.to_yaml(cfg)
+
+
+def similarity_ensemble(members, record_dt, reference=None, grid=np.linspace(-1.0, 1.0, 801)):
+    """The similarity peak of an ensemble of forced entries that differ only in the phase of
+    the body's particle lattice against the fluid's (``scene.drop_height`` within a particle
+    spacing): ``members`` are their (scores, profiles) (``wedge_pressure``), ``record_dt`` the
+    time between their surface records, ``reference`` (Cp_max, eta_max) or None. Returns a
+    dict:
+
+    - ``n_runs``; ``cp_max_mean``, ``cp_max_std``, ``eta_max_mean``, ``eta_max_std``: the mean
+      and sample standard deviation of the runs' own medians (``Wedge.pressure_scores``), the
+      spread a single run's figures carry;
+    - ``cp_max_ensemble``, ``eta_max_ensemble``: the median over the window of the peak of the
+      ensemble-mean profile, each run's records matched by time after contact (to the nearest
+      ``record_dt``: their record times are shifted by the contact times) and interpolated onto
+      ``grid`` in eta = z / (V t), records present in every run only. The noise of single
+      profiles, which their largest value picks up, averages out of the mean profile;
+    - with a reference, the signed errors ``error_*`` of these four (fractions of it).
+
+    Also returns the mean profiles: (times after contact, ``grid``, Cp (record, grid)).
+    """
+    cps = np.array([m[0]["cp_max"] for m in members])
+    etas = np.array([m[0]["eta_max"] for m in members])
+    by_record = {}
+    for _, (tau, cp, eta) in members:
+        for k in range(tau.size):
+            by_record.setdefault(int(round(tau[k] / record_dt)), []).append(
+                np.interp(grid, eta[k], cp[k], left=np.nan, right=np.nan))
+    peaks, heights, times, means = [], [], [], []
+    for key in sorted(by_record):
+        profiles = by_record[key]
+        if len(profiles) < len(members):
+            continue
+        mean = np.mean(profiles, axis=0)  # NaN outside a profile's stations
+        if np.all(np.isnan(mean)):
+            continue
+        i = int(np.nanargmax(mean))
+        peaks.append(mean[i])
+        heights.append(grid[i])
+        times.append(key * record_dt)
+        means.append(mean)
+    nan = float("nan")
+    ddof = 1 if len(members) > 1 else 0
+    out = {"n_runs": len(members),
+           "cp_max_mean": float(cps.mean()), "cp_max_std": float(cps.std(ddof=ddof)),
+           "eta_max_mean": float(etas.mean()), "eta_max_std": float(etas.std(ddof=ddof)),
+           "ensemble_records": len(peaks),
+           "cp_max_ensemble": float(np.median(peaks)) if peaks else nan,
+           "eta_max_ensemble": float(np.median(heights)) if heights else nan}
+    if reference is not None:
+        cp_ref, eta_ref = reference
+        out.update({"cp_max_reference": cp_ref, "eta_max_reference": eta_ref})
+        for name, ref in (("cp_max", cp_ref), ("eta_max", eta_ref)):
+            for stat in ("mean", "ensemble"):
+                out[f"error_{name}_{stat}"] = out[f"{name}_{stat}"] / ref - 1.0
+            out[f"error_{name}_std"] = out[f"{name}_std"] / ref
+    return out, (np.array(times), grid, np.array(means).reshape(len(means), grid.size))
+
+
+def pressure_ensembles(run_dirs, out=None, computed=None):
+    """The rows of pressure_ensemble.csv: one per group of two or more forced entries in
+    ``run_dirs`` with a similarity window that share everything but ``scene.drop_height``
+    (``ensemble_key``), with ``similarity_ensemble``'s figures, the deadrise, the mean
+    particle count and the runs. With ``out``, also draws them there (``ensemble_figure``)
+    when there is a group. ``computed``: ``wedge_pressure``'s results by run directory (str)
+    where they are at hand (``pressure_figure`` fills it)."""
+    groups, drawn = {}, []
+    for run in run_dirs:
+        run = Path(run)
+        if not (run / SURFACE_FILE).is_file():
+            continue
+        a = _attrs(run)
+        if yaml.safe_load(a["config"])["scene"].get("motion") != "forced":
+            continue
+        scores, profiles = (computed or {}).get(str(run)) or wedge_pressure(run)
+        if "cp_max" not in scores or profiles[0].size < 2:
+            continue
+        groups.setdefault(ensemble_key(a["config"]), []).append((run, a, scores, profiles))
+    rows = []
+    for members in groups.values():
+        if len(members) < 2:
+            continue
+        first = members[0][2]
+        reference = ((first["cp_max_reference"], first["eta_max_reference"])
+                     if "cp_max_reference" in first else None)
+        record_dt = float(np.median(np.diff(members[0][3][0])))  # the records' spacing
+        stats, mean = similarity_ensemble([(m[2], m[3]) for m in members], record_dt,
+                                          reference)
+        rows.append({"deadrise": float(members[0][1]["deadrise"]),
+                     "n_particles": float(np.mean([m[1]["n_particles"] for m in members])),
+                     **stats, "runs": " ".join(str(m[0]) for m in members)})
+        drawn.append((rows[-1], [(m[2]["eta_max"], m[2]["cp_max"]) for m in members], mean))
+    if out is not None and drawn:
+        ensemble_figure(drawn, out)
+    return rows
+
+
+def ensemble_figure(groups, out):
+    """pressure_ensemble.png, a panel per ensemble: its mean profile at three times of the
+    window, Wagner's outer solution, Zhao & Faltinsen's peak, each run's own (eta_max,
+    Cp_max) and the peak of the mean profiles."""
+    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.6 * len(groups)), squeeze=False)
+    for ax, (row, runs, (tau, grid, cp)) in zip(axes[:, 0], groups):
+        _window_profiles(ax, tau, lambda k: grid, cp, f"mean of {row['n_runs']} runs, ",
+                         (0.25, 0.5, 0.75), "-", lw=1)
+        _reference_curves(ax, row, row["deadrise"])
+        e, c = np.array(runs).T
+        ax.plot(e, c, "o", color="0.5", ms=4, label="each run's peak (medians)")
+        ax.plot(row["eta_max_ensemble"], row["cp_max_ensemble"], "rx", ms=10, mew=2,
+                label=f"peak of the mean profiles: Cp {row['cp_max_ensemble']:.3g}")
+        _similarity_frame(ax, max(c.max(), row.get("cp_max_reference", 0)),
+                          f"deadrise {row['deadrise']:g} deg, {row['n_particles']:,.0f} "
+                          f"particles: {row['n_runs']} lattice phases (scene.drop_height)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=90)
+    plt.close(fig)
+
+
+def _window_profiles(ax, tau, heights, cp, label, times, style, **kwargs):
+    """Cp against z / (V t) at the given fractions of a similarity window (records at
+    ``tau``; ``heights(k)`` the eta of record k's points), in the line ``style``."""
+    for frac in times:
+        k = int(np.argmin(np.abs(tau - (tau[0] + frac * (tau[-1] - tau[0])))))
+        ax.plot(heights(k), cp[k], style, label=f"{label}t = {tau[k] * 1e3:.1f} ms", **kwargs)
+
+
+def _reference_curves(ax, scores, deadrise):
+    """Wagner's outer solution and Zhao & Faltinsen's peak (where ``scores`` has it)."""
+    eta = np.linspace(-1.0, 0.6, 300)
+    ax.plot(eta, wagner_outer_cp(eta, deadrise), "k--", lw=1, label="Wagner (outer)")
+    if "cp_max_reference" in scores:
+        ax.plot(scores["eta_max_reference"], scores["cp_max_reference"], "k*", ms=12,
+                label="Zhao & Faltinsen peak")
+
+
+def _similarity_frame(ax, top, title):
+    """Limits from the largest Cp drawn (``top``), labels, title and legend of a panel of
+    Cp against z / (V t)."""
+    ax.set_ylim(-0.1 * top, 1.6 * top)
+    ax.set_xlim(-1.0, 1.2)
+    ax.set_xlabel("z / (V t)")
+    ax.set_ylabel("Cp = p / (0.5 rho V^2)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+
+
 def wagner_outer_cp(eta, deadrise):
     """Wagner's outer solution on a wedge at constant speed, Cp = pi / (tan b sqrt(1 - x^2))
     - x^2 / (1 - x^2) with x the distance from the keel over the wetted half-width, at heights
@@ -52,13 +211,14 @@ def wagner_outer_cp(eta, deadrise):
     return np.where((xi >= 0) & (xi < 1.0), cp, np.nan)
 
 
-def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03):
+def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03, computed=None):
     """pressure.png: for each wedge run with a surface file, Cp against z / (V t) at the given
     fractions of its similarity window (both sides averaged), with Zhao & Faltinsen's peak and
     Wagner's outer solution; for each run with gauges, their histories. Returns the rows of
     pressure.csv (one per run): the similarity scores, the jets at ``jet_time``
     (``jet_pressure``) and each gauge's noise (``gauge_noise`` with ``_gauge_panel``'s window
-    and span; ``noise_<gauge>``, Pa)."""
+    and span; ``noise_<gauge>``, Pa). Each wedge's ``wedge_pressure`` goes into the dict
+    ``computed`` too, by run directory, where one is given."""
     wedges = [Path(d) for d in run_dirs if (Path(d) / SURFACE_FILE).is_file()]
     gauged = [Path(d) for d in run_dirs if _has_gauges(d)]
     panels = len(wedges) + len(gauged)
@@ -66,30 +226,21 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03):
                              squeeze=False)
     rows = []
     for ax, run in zip(axes[:, 0], wedges):
-        scores, (tau, cp, heights) = wedge_pressure(run)
+        scores, (tau, cp, heights) = result = wedge_pressure(run)
+        if computed is not None:
+            computed[str(run)] = result
         rows.append({"run": str(run), **scores})
         if tau.size == 0:
             ax.set_title(f"{run.name}: no record in the similarity window")
             continue
         attrs = _attrs(run)
         beta = attrs["deadrise"]
-        for frac in times:
-            k = int(np.argmin(np.abs(tau - (tau[0] + frac * (tau[-1] - tau[0])))))
-            ax.plot(heights[k], cp[k], ".-", ms=3, lw=0.8, label=f"t = {tau[k] * 1e3:.1f} ms")
-        eta = np.linspace(-1.0, 0.6, 300)
-        ax.plot(eta, wagner_outer_cp(eta, beta), "k--", lw=1, label="Wagner (outer)")
-        if "cp_max_reference" in scores:
-            ax.plot(scores["eta_max_reference"], scores["cp_max_reference"], "k*", ms=12,
-                    label="Zhao & Faltinsen peak")
+        _window_profiles(ax, tau, lambda k: heights[k], cp, "", times, ".-", ms=3, lw=0.8)
+        _reference_curves(ax, scores, beta)
         ax.plot(scores["eta_max"], scores["cp_max"], "rx", ms=10, mew=2,
                 label=f"sphflow peak (median): Cp {scores['cp_max']:.3g}")
-        top = max(scores["cp_max"], scores.get("cp_max_reference", 0))
-        ax.set_ylim(-0.1 * top, 1.6 * top)
-        ax.set_xlim(-1.0, 1.2)
-        ax.set_xlabel("z / (V t)")
-        ax.set_ylabel("Cp = p / (0.5 rho V^2)")
-        ax.set_title(f"{run.name}: deadrise {beta:g} deg, dx = {attrs['dx'] * 1e3:.2f} mm")
-        ax.legend(fontsize=7)
+        _similarity_frame(ax, max(scores["cp_max"], scores.get("cp_max_reference", 0)),
+                          f"{run.name}: deadrise {beta:g} deg, dx = {attrs['dx'] * 1e3:.2f} mm")
     for ax, run in zip(axes[len(wedges):, 0], gauged):
         noise = {f"noise_{k}": v for k, v in gauge_noise(run, *_gauge_panel(ax, run)).items()}
         row = next((r for r in rows if r["run"] == str(run)), None)

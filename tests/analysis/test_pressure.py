@@ -1,3 +1,4 @@
+import csv
 import math
 
 import netCDF4
@@ -84,3 +85,73 @@ def test_a_movie_format_without_its_writer_is_one_line_and_exit_2(wedge_run, cap
     assert err == ["sphflow-analyze: error: --format=mp4: mp4 needs ffmpeg on the PATH (or use "
                    "--format gif)"]
     assert not (wedge_run / "movie.mp4").exists()
+
+
+def synthetic_member(rng, phase, records=40, stations=60, noise=0.5, record_dt=5e-4):
+    """A forced entry's window in similarity variables: records at times shifted by the
+    lattice's ``phase`` (a contact time), each a profile Cp = 5 + 2 exp(-((eta - 0.42) / 0.1)^2)
+    (the peak 7 at 0.42) on stations offset by the phase, plus independent noise."""
+    tau = 0.015 + record_dt * np.arange(records) - 0.4 * phase * record_dt
+    eta = np.linspace(-1.0, 0.6, stations)[None, :] + 0.01 * phase + 0.0 * tau[:, None]
+    cp = 5.0 + 2.0 * np.exp(-((eta - 0.42) / 0.1) ** 2) + rng.normal(0.0, noise, eta.shape)
+    peak = np.argmax(cp, axis=1)
+    k = np.arange(records)
+    scores = {"cp_max": float(np.median(cp[k, peak])), "eta_max": float(np.median(eta[k, peak]))}
+    return scores, (tau, cp, eta)
+
+
+def test_the_ensemble_mean_profile_averages_out_the_noise_its_runs_maxima_pick_up():
+    rng = np.random.default_rng(3)
+    members = [synthetic_member(rng, phase) for phase in np.linspace(0.0, 0.875, 8)]
+    out, _ = pressure.similarity_ensemble(members, 5e-4, reference=(7.0, 0.42))
+    assert out["n_runs"] == 8 and out["ensemble_records"] == 40
+    # each run's median of its records' largest values is biased up by the noise
+    cps = [m[0]["cp_max"] for m in members]
+    assert out["cp_max_mean"] == pytest.approx(np.mean(cps))
+    assert out["cp_max_std"] == pytest.approx(np.std(cps, ddof=1))
+    assert out["error_cp_max_mean"] > 0.05
+    assert out["error_cp_max_std"] == pytest.approx(out["cp_max_std"] / 7.0)
+    # the mean profile's peak is the true one
+    assert abs(out["error_cp_max_ensemble"]) < 0.04
+    assert out["eta_max_ensemble"] == pytest.approx(0.42, abs=0.03)
+    assert out["error_eta_max_mean"] == pytest.approx(out["eta_max_mean"] / 0.42 - 1.0)
+
+
+def test_an_ensemble_uses_only_the_records_every_run_has():
+    rng = np.random.default_rng(0)
+    a = synthetic_member(rng, 0.0, noise=0.0)
+    b = synthetic_member(rng, 0.5, records=30, noise=0.0)
+    out, (tau, grid, cp) = pressure.similarity_ensemble([a, b], 5e-4)
+    assert out["ensemble_records"] == 30 and tau.size == 30 and cp.shape == (30, grid.size)
+    assert "error_cp_max_mean" not in out  # no reference given
+
+
+def test_the_runs_of_an_ensemble_share_everything_but_the_drop_height():
+    spec = run_spec(["scene=wedge_forced", "size=tiny", "scene.drop_height=0.002"])
+    same = run_spec(["scene=wedge_forced", "size=tiny", "scene.drop_height=0.004",
+                     "output.progress=off"])
+    other = run_spec(["scene=wedge_forced", "size=tiny", "solver.h_dx=2.0"])
+    key = pressure.ensemble_key(spec.config_yaml)
+    assert key == pressure.ensemble_key(same.config_yaml)
+    assert key != pressure.ensemble_key(other.config_yaml)
+
+
+@pytest.mark.slow
+def test_the_pressure_command_writes_the_ensemble_of_runs_that_differ_in_drop_height(tmp_path):
+    runs = []
+    for drop in (0.0, 0.005):
+        (out := tmp_path / f"drop{drop}").mkdir()
+        runs.append(completed_run(out, "scene=wedge_forced", "scene.deadrise=30",
+                                  "scene.gravity=false", "size=25000", "t_end=0.026",
+                                  f"scene.drop_height={drop}"))
+    assert analyze_main(["pressure", *map(str, runs)]) == 0
+    rows = list(csv.DictReader(open(runs[0] / "pressure_ensemble.csv")))
+    assert len(rows) == 1 and int(rows[0]["n_runs"]) == 2
+    cps = []
+    for run_dir in runs:
+        with xr.open_dataset(run_dir / "series.nc") as s:
+            cps.append(s.attrs["cp_max"])
+    assert float(rows[0]["cp_max_mean"]) == pytest.approx(np.mean(cps))
+    assert float(rows[0]["cp_max_reference"]) == 6.927
+    assert 0 < int(rows[0]["ensemble_records"])
+    assert (runs[0] / "pressure_ensemble.png").stat().st_size > 0
