@@ -67,24 +67,28 @@ def similarity_ensemble(members, record_dt, reference=None, grid=np.linspace(-1.
       and sample standard deviation of the runs' own medians (``Wedge.pressure_scores``), the
       spread a single run's figures carry;
     - ``cp_max_ensemble``, ``eta_max_ensemble``: the median over the window of the peak of the
-      ensemble-mean profile, each run's records matched by time after contact (to the nearest
-      ``record_dt``: their record times are shifted by the contact times) and interpolated onto
-      ``grid`` in eta = z / (V t), records present in every run only. The noise of single
-      profiles, which their largest value picks up, averages out of the mean profile;
+      ensemble-mean profile. The mean is taken at times ``record_dt`` apart over the window the
+      runs share, of each run's record nearest in time after contact (records are written at
+      the first step after each record time, and the contact times differ), each
+      interpolated onto ``grid`` in eta = z / (V t). A time where a run has no record within
+      ``record_dt`` is left out. The noise of single profiles, which
+      their largest value picks up, averages out of the mean profile;
     - with a reference, the signed errors ``error_*`` of these four (fractions of it).
 
     Also returns the mean profiles: (times after contact, ``grid``, Cp (record, grid)).
     """
     cps = np.array([m[0]["cp_max"] for m in members])
     etas = np.array([m[0]["eta_max"] for m in members])
-    by_record = {}
-    for _, (tau, cp, eta) in members:
-        for k in range(tau.size):
-            by_record.setdefault(int(round(tau[k] / record_dt)), []).append(
-                np.interp(grid, eta[k], cp[k], left=np.nan, right=np.nan))
+    start = max(m[1][0][0] for m in members)
+    end = min(m[1][0][-1] for m in members)
+    count = int(np.floor((end - start) / record_dt + 0.5)) + 1 if end >= start else 0
     peaks, heights, times, means = [], [], [], []
-    for key in sorted(by_record):
-        profiles = by_record[key]
+    for t in start + record_dt * np.arange(count):
+        profiles = []
+        for _, (tau, cp, eta) in members:
+            k = int(np.argmin(np.abs(tau - t)))
+            if abs(tau[k] - t) <= record_dt:
+                profiles.append(np.interp(grid, eta[k], cp[k], left=np.nan, right=np.nan))
         if len(profiles) < len(members):
             continue
         mean = np.mean(profiles, axis=0)  # NaN outside a profile's stations
@@ -93,7 +97,7 @@ def similarity_ensemble(members, record_dt, reference=None, grid=np.linspace(-1.
         i = int(np.nanargmax(mean))
         peaks.append(mean[i])
         heights.append(grid[i])
-        times.append(key * record_dt)
+        times.append(t)
         means.append(mean)
     nan = float("nan")
     ddof = 1 if len(members) > 1 else 0
@@ -117,9 +121,10 @@ def pressure_ensembles(run_dirs, out=None, computed=None):
     """The rows of pressure_ensemble.csv: one per group of two or more forced entries in
     ``run_dirs`` with a similarity window that share everything but ``scene.drop_height``
     (``ensemble_key``), with ``similarity_ensemble``'s figures, the deadrise, the mean
-    particle count and the runs. With ``out``, also draws them there (``ensemble_figure``)
-    when there is a group. ``computed``: ``wedge_pressure``'s results by run directory (str)
-    where they are at hand (``pressure_figure`` fills it)."""
+    particle count, h / dx, the tank (width x water depth) and the runs. With ``out``, also
+    draws them there (``ensemble_figure``) when there is a group. ``computed``:
+    ``wedge_pressure``'s results by run directory (str) where they are at hand
+    (``pressure_figure`` fills it)."""
     groups, drawn = {}, []
     for run in run_dirs:
         run = Path(run)
@@ -131,19 +136,27 @@ def pressure_ensembles(run_dirs, out=None, computed=None):
         scores, profiles = (computed or {}).get(str(run)) or wedge_pressure(run)
         if "cp_max" not in scores or profiles[0].size < 2:
             continue
-        groups.setdefault(ensemble_key(a["config"]), []).append((run, a, scores, profiles))
+        drop = float(yaml.safe_load(a["config"])["scene"].get("drop_height", 0.0))
+        groups.setdefault(ensemble_key(a["config"]), []).append((drop, run, a, scores,
+                                                                  profiles))
     rows = []
-    for members in groups.values():
-        if len(members) < 2:
+    for group in groups.values():
+        if len(group) < 2:
             continue
+        members = [m[1:] for m in sorted(group, key=lambda m: (m[0], str(m[1])))]
         first = members[0][2]
         reference = ((first["cp_max_reference"], first["eta_max_reference"])
                      if "cp_max_reference" in first else None)
-        record_dt = float(np.median(np.diff(members[0][3][0])))  # the records' spacing
+        with open_surface(members[0][0]) as d:
+            record_dt = float(d.attrs["surface_dt"])
         stats, mean = similarity_ensemble([(m[2], m[3]) for m in members], record_dt,
                                           reference)
-        rows.append({"deadrise": float(members[0][1]["deadrise"]),
+        a = members[0][1]
+        scene = yaml.safe_load(a["config"])["scene"]
+        rows.append({"deadrise": float(a["deadrise"]),
                      "n_particles": float(np.mean([m[1]["n_particles"] for m in members])),
+                     "h_dx": round(float(a["h"]) / float(a["dx"]), 3),
+                     "tank": f"{scene['tank_width']:g} x {scene['water_depth']:g} m",
                      **stats, "runs": " ".join(str(m[0]) for m in members)})
         drawn.append((rows[-1], [(m[2]["eta_max"], m[2]["cp_max"]) for m in members], mean))
     if out is not None and drawn:
@@ -165,8 +178,9 @@ def ensemble_figure(groups, out):
         ax.plot(row["eta_max_ensemble"], row["cp_max_ensemble"], "rx", ms=10, mew=2,
                 label=f"peak of the mean profiles: Cp {row['cp_max_ensemble']:.3g}")
         _similarity_frame(ax, max(c.max(), row.get("cp_max_reference", 0)),
-                          f"deadrise {row['deadrise']:g} deg, {row['n_particles']:,.0f} "
-                          f"particles: {row['n_runs']} lattice phases (scene.drop_height)")
+                          f"{row['deadrise']:g} deg, {row['n_particles']:,.0f} particles, "
+                          f"h/dx {row['h_dx']:g}, tank {row['tank']}, {row['n_runs']} "
+                          f"drop heights")
     fig.tight_layout()
     fig.savefig(out, dpi=90)
     plt.close(fig)

@@ -155,3 +155,20 @@ def test_the_pressure_command_writes_the_ensemble_of_runs_that_differ_in_drop_he
     assert float(rows[0]["cp_max_reference"]) == 6.927
     assert 0 < int(rows[0]["ensemble_records"])
     assert (runs[0] / "pressure_ensemble.png").stat().st_size > 0
+
+
+def test_an_ensemble_does_not_depend_on_the_order_of_its_runs_or_its_records_jitter():
+    """Records are written at the first step after each record time: their times jitter by a
+    step. Matched to common times, a run's record counts once, whatever the order."""
+    rng = np.random.default_rng(5)
+    members = []
+    for phase in np.linspace(0.0, 0.875, 8):
+        scores, (tau, cp, eta) = synthetic_member(rng, phase)
+        # contact times spread over a whole record interval, and a step's jitter
+        shift = -0.6 * phase * 5e-4 + rng.uniform(0.0, 0.2 * 5e-4, tau.size)
+        members.append((scores, (tau + shift, cp, eta)))
+    first, _ = pressure.similarity_ensemble(members, 5e-4)
+    again, _ = pressure.similarity_ensemble(members[::-1], 5e-4)
+    for key in ("cp_max_ensemble", "eta_max_ensemble", "ensemble_records"):
+        assert again[key] == pytest.approx(first[key], rel=1e-12)
+    assert first["ensemble_records"] >= 38
