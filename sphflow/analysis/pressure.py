@@ -2,6 +2,7 @@
 histories (``sphflow-analyze pressure``)."""
 
 import math
+from collections import namedtuple
 from pathlib import Path
 
 import matplotlib
@@ -71,8 +72,8 @@ def similarity_ensemble(members, record_dt, reference=None, grid=np.linspace(-1.
       runs share, of each run's record nearest in time after contact (records are written at
       the first step after each record time, and the contact times differ), each
       interpolated onto ``grid`` in eta = z / (V t). A time where a run has no record within
-      ``record_dt`` is left out. The noise of single profiles, which
-      their largest value picks up, averages out of the mean profile;
+      ``record_dt`` is left out. The noise of single profiles, which their largest value
+      picks up, averages out of the mean profile;
     - with a reference, the signed errors ``error_*`` of these four (fractions of it).
 
     Also returns the mean profiles: (times after contact, ``grid``, Cp (record, grid)).
@@ -117,6 +118,9 @@ def similarity_ensemble(members, record_dt, reference=None, grid=np.linspace(-1.
     return out, (np.array(times), grid, np.array(means).reshape(len(means), grid.size))
 
 
+_Member = namedtuple("_Member", "drop run attrs scene scores profiles")
+
+
 def pressure_ensembles(run_dirs, out=None, computed=None):
     """The rows of pressure_ensemble.csv: one per group of two or more forced entries in
     ``run_dirs`` with a similarity window that share everything but ``scene.drop_height``
@@ -130,35 +134,34 @@ def pressure_ensembles(run_dirs, out=None, computed=None):
         run = Path(run)
         if not (run / SURFACE_FILE).is_file():
             continue
-        a = _attrs(run)
-        if yaml.safe_load(a["config"])["scene"].get("motion") != "forced":
+        attrs = _attrs(run)
+        scene = yaml.safe_load(attrs["config"])["scene"]
+        if scene.get("motion") != "forced":
             continue
         scores, profiles = (computed or {}).get(str(run)) or wedge_pressure(run)
         if "cp_max" not in scores or profiles[0].size < 2:
             continue
-        drop = float(yaml.safe_load(a["config"])["scene"].get("drop_height", 0.0))
-        groups.setdefault(ensemble_key(a["config"]), []).append((drop, run, a, scores,
-                                                                  profiles))
+        groups.setdefault(ensemble_key(attrs["config"]), []).append(
+            _Member(float(scene.get("drop_height", 0.0)), run, attrs, scene, scores, profiles))
     rows = []
     for group in groups.values():
         if len(group) < 2:
             continue
-        members = [m[1:] for m in sorted(group, key=lambda m: (m[0], str(m[1])))]
-        first = members[0][2]
-        reference = ((first["cp_max_reference"], first["eta_max_reference"])
-                     if "cp_max_reference" in first else None)
-        with open_surface(members[0][0]) as d:
+        members = sorted(group, key=lambda m: (m.drop, str(m.run)))
+        first = members[0]
+        reference = ((first.scores["cp_max_reference"], first.scores["eta_max_reference"])
+                     if "cp_max_reference" in first.scores else None)
+        with open_surface(first.run) as d:
             record_dt = float(d.attrs["surface_dt"])
-        stats, mean = similarity_ensemble([(m[2], m[3]) for m in members], record_dt,
+        stats, mean = similarity_ensemble([(m.scores, m.profiles) for m in members], record_dt,
                                           reference)
-        a = members[0][1]
-        scene = yaml.safe_load(a["config"])["scene"]
-        rows.append({"deadrise": float(a["deadrise"]),
-                     "n_particles": float(np.mean([m[1]["n_particles"] for m in members])),
-                     "h_dx": round(float(a["h"]) / float(a["dx"]), 3),
-                     "tank": f"{scene['tank_width']:g} x {scene['water_depth']:g} m",
-                     **stats, "runs": " ".join(str(m[0]) for m in members)})
-        drawn.append((rows[-1], [(m[2]["eta_max"], m[2]["cp_max"]) for m in members], mean))
+        rows.append({"deadrise": float(first.attrs["deadrise"]),
+                     "n_particles": float(np.mean([m.attrs["n_particles"] for m in members])),
+                     "h_dx": round(float(first.attrs["h"]) / float(first.attrs["dx"]), 3),
+                     "tank": f"{first.scene['tank_width']:g} x {first.scene['water_depth']:g} m",
+                     **stats, "runs": " ".join(str(m.run) for m in members)})
+        drawn.append((rows[-1], [(m.scores["eta_max"], m.scores["cp_max"]) for m in members],
+                      mean))
     if out is not None and drawn:
         ensemble_figure(drawn, out)
     return rows
