@@ -2,7 +2,7 @@
 # The spread of a forced entry's similarity scores (Cp_max, eta_max against Zhao & Faltinsen)
 # over the phase of the wedge's particle lattice against the water's: the keel starts 0 to
 # 7 mm above the calm surface (within one spacing at size=medium, dx = 7.5 mm; the contact
-# time follows, t_contact = drop_height / v0), 20 and 30 deg, 16 runs, about 7 min on 2 cores.
+# time follows, t_contact = drop_height / v0), 20 and 30 deg, 16 runs, 5.5 min on 2 cores.
 # At another size give drop heights within its spacing (series.nc's dx), e.g. size=large
 # scene.drop_height=0,0.0005,...,0.0035. Then
 #   sphflow-analyze pressure <sweep dir>
