@@ -38,8 +38,8 @@ def wedge_pressure(run_dir):
     surface, attrs = surface_columns(run_dir)
     with open_series(run_dir) as s:
         series = {"t": s.t.values, "body_fz": s.body_fz.values}
-    scores = scene.pressure_scores(surface, series, attrs["rho0"], attrs["dx"])
-    return scores, scene.similarity_profiles(surface, attrs["rho0"], attrs["dx"])
+    profiles = scene.similarity_profiles(surface, attrs["rho0"], attrs["dx"])
+    return scene.pressure_scores(profiles, series, attrs["rho0"]), profiles
 
 
 def ensemble_key(config_yaml):

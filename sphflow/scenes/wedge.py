@@ -257,25 +257,27 @@ class Wedge(TankScene):
         z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
         return tau[rows], p / (0.5 * rho0 * V * V), z / (V * tau[rows])[:, None]
 
-    def similarity_peak(self, surface, rho0, dx):
+    @staticmethod
+    def similarity_peak(profiles):
         """The pressure peak of a constant-speed entry in similarity variables, from the
-        surface records of the similarity window (``similarity_profiles``): every record's
-        largest Cp and the height eta = z / (V t) of its station. Returns (t after contact,
-        Cp_max, eta_max) of those records."""
-        tau, cp, eta = self.similarity_profiles(surface, rho0, dx)
+        similarity window's ``profiles`` (``similarity_profiles``): every record's largest Cp
+        and the height eta = z / (V t) of its station. Returns (t after contact, Cp_max,
+        eta_max) of those records."""
+        tau, cp, eta = profiles
         peak = np.argmax(cp, axis=1)
         k = np.arange(tau.size)
         return tau, cp[k, peak], eta[k, peak]
 
-    def pressure_scores(self, surface, series, rho0, dx):
+    def pressure_scores(self, profiles, series, rho0):
         """A forced entry's pressure and force in similarity variables over the similarity
-        window (``similarity_peak``): ``cp_max``, ``eta_max`` (medians), the window
+        window, from its ``profiles`` (``similarity_profiles``; their peaks,
+        ``similarity_peak``): ``cp_max``, ``eta_max`` (medians), the window
         (``similarity_t_start``, ``similarity_t_end``, s after contact), the force coefficient
         F / (rho0 V^3 t) (median; ``force_coefficient``) beside Wagner's pi^3 / (4 tan^2 beta)
         and von Karman's pi / tan^2 beta, and where Zhao & Faltinsen (1993) tabulate this
         deadrise (``shared/reference/wedge_zhao_faltinsen1993_similarity.csv``) their values
         and ``error_cp_max``, ``error_eta_max`` (fractions of them)."""
-        tau, cp, eta = self.similarity_peak(surface, rho0, dx)
+        tau, cp, eta = self.similarity_peak(profiles)
         if tau.size == 0:
             return {}
         V, tb2 = self.v0, math.tan(self.beta) ** 2
@@ -319,7 +321,8 @@ class Wedge(TankScene):
                 d = theory.band_distance(fa[early], fk[early], fw[early]) / scale
                 out["error_force_theory"] = float(np.sqrt(np.mean(d * d)))
             if surface is not None:
-                out.update(self.pressure_scores(surface, series, rho0, state.dx))
+                profiles = self.similarity_profiles(surface, rho0, state.dx)
+                out.update(self.pressure_scores(profiles, series, rho0))
             return out
         vk, wg = self.theory_band(ta, g)
         valid = np.isfinite(vk) & np.isfinite(wg)

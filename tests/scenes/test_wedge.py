@@ -131,7 +131,7 @@ def test_the_similarity_peak_is_found_where_a_synthetic_profile_puts_it():
     p = cp * 0.5 * rho * V * V
     surface = {"time": times, "side": np.r_[-np.ones(300), np.ones(300)],
                "p": np.hstack([p, p]), "z": np.hstack([z, z])}
-    t, cp_max, eta_max = scene.similarity_peak(surface, rho, dx)
+    t, cp_max, eta_max = scene.similarity_peak(scene.similarity_profiles(surface, rho, dx))
     assert t.min() >= 10 * dx / V and t.max() <= 0.8 * 0.0437  # the window
     np.testing.assert_allclose(cp_max, 7.0, rtol=0.02)
     station = (s[1] - s[0]) * math.sin(scene.beta) / (V * t)  # a station's height, in eta
@@ -157,7 +157,7 @@ def test_the_similarity_profiles_average_the_two_sides_in_similarity_variables()
     np.testing.assert_allclose(cp, 2.0 * left[rows] / (0.5 * rho * V * V))
     np.testing.assert_allclose(eta, z[rows] / (V * t[:, None]))
     # the peak is the largest of each record's profile, at its height
-    t2, cp_max, eta_max = scene.similarity_peak(surface, rho, dx)
+    t2, cp_max, eta_max = scene.similarity_peak((t, cp, eta))
     np.testing.assert_array_equal(cp_max, cp[:, -1])
     np.testing.assert_array_equal(eta_max, eta[:, -1])
 
