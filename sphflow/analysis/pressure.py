@@ -134,7 +134,8 @@ def pressure_ensembles(run_dirs, out=None, computed=None):
         run = Path(run)
         if not (run / SURFACE_FILE).is_file():
             continue
-        attrs = _attrs(run)
+        with open_surface(run) as d:
+            attrs = dict(d.attrs)  # the run's attributes, and surface_dt
         scene = yaml.safe_load(attrs["config"])["scene"]
         if scene.get("motion") != "forced":
             continue
@@ -151,10 +152,8 @@ def pressure_ensembles(run_dirs, out=None, computed=None):
         first = members[0]
         reference = ((first.scores["cp_max_reference"], first.scores["eta_max_reference"])
                      if "cp_max_reference" in first.scores else None)
-        with open_surface(first.run) as d:
-            record_dt = float(d.attrs["surface_dt"])
-        stats, mean = similarity_ensemble([(m.scores, m.profiles) for m in members], record_dt,
-                                          reference)
+        stats, mean = similarity_ensemble([(m.scores, m.profiles) for m in members],
+                                          float(first.attrs["surface_dt"]), reference)
         rows.append({"deadrise": float(first.attrs["deadrise"]),
                      "n_particles": float(np.mean([m.attrs["n_particles"] for m in members])),
                      "h_dx": round(float(first.attrs["h"]) / float(first.attrs["dx"]), 3),
