@@ -118,12 +118,12 @@ def sorted_into_cells(x, y, grid):
     """(keys, cell_start, order) of the points (x, y) counting-sorted into the cells of
     ``grid``: the sorted order's k-th point is the old point ``order[k]``."""
     from sphflow.core.cells import cell_keys, counting_sort
-    from sphflow.core.fields import NF, X, Y
+    from sphflow.core.fields import NF, NI, X, Y
 
     f = np.zeros((NF, x.size))
     f[X], f[Y] = x, y
     keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid, keys)
+    cell_keys(f, np.zeros((NI, x.size), dtype=np.int64), 0.0, grid, keys)
     start = np.zeros(grid.ncells + 1, dtype=np.int64)
     cursor = np.zeros(grid.ncells, dtype=np.int64)
     order = np.zeros(x.size, dtype=np.int64)

@@ -45,7 +45,7 @@ def slots_hold_the_body(ik, slots):
     return True
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def rigid_acceleration(ax, ay, alpha, w2, rx, ry):
     """The acceleration of a rigid body's point at (rx, ry) from its centre of mass, which
     accelerates with (ax, ay), the body turning with angular acceleration alpha and the
@@ -53,16 +53,17 @@ def rigid_acceleration(ax, ay, alpha, w2, rx, ry):
     return ax - alpha * ry - w2 * rx, ay + alpha * rx - w2 * ry
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def place_body(f, ik, slots, first, lx, ly, xc, yc, theta, ub, vb, omega, axb, ayb, alpha):
     """Position, velocity and acceleration of every body particle (at the sorted indices
     ``slots``) from the rigid motion of the reference point (xc, yc) and rotation theta;
-    (lx, ly) are body-frame offsets indexed by ``pid - first``."""
+    (lx, ly) are body-frame offsets indexed by ``pid - first``. Serial: a few arithmetic
+    operations for each of the body's particles."""
     pid = ik[PID]
     c = math.cos(theta)
     s = math.sin(theta)
     w2 = omega * omega
-    for b in nb.prange(slots.size):
+    for b in range(slots.size):
         i = slots[b]
         k = pid[i] - first
         rx = c * lx[k] - s * ly[k]
@@ -119,8 +120,8 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, ou
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
-    lc = pair_loop(c)
     for b in nb.prange(slots.size):
+        lc = pair_loop(c)  # in the loop: see rates.fluid_rates
         i = slots[b]
         xi = x[i]
         yi = y[i]

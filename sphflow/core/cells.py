@@ -30,7 +30,7 @@ from collections import namedtuple
 import numba as nb
 import numpy as np
 
-from .fields import X, Y
+from .fields import FLUID, KIND, U, V, X, Y
 
 # cells per support radius of the solver's grid: cells of h for the support 2h. Measured on
 # developed flows (2 cores, strips, the pair loop alone): 17% less time than cells of 2h on
@@ -62,7 +62,7 @@ class Grid(namedtuple("Grid", "nx ny x0 y0 size inv_size reach")):
         return self.nx * self.ny
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def cell_of(x, y, grid):
     """Cell (cx, cy) of a point, clamped into the grid."""
     cx = min(max(int((x - grid.x0) * grid.inv_size), 0), grid.nx - 1)
@@ -70,14 +70,14 @@ def cell_of(x, y, grid):
     return cx, cy
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def stencil_rows(cy, grid):
     """The rows ry0:ry1 of the stencil of a point in row cy: cy - reach .. cy + reach, within
     the grid."""
     return max(cy - grid.reach, 0), min(cy + grid.reach + 1, grid.ny)
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def row_span(cell_start, grid, ry, cx):
     """Sorted-index range [j0, j1) of the cells cx - reach .. cx + reach of row ry (one
     contiguous range of memory); loop ry over ``stencil_rows`` for the whole stencil."""
@@ -87,12 +87,19 @@ def row_span(cell_start, grid, ry, cx):
 
 
 @nb.njit(parallel=True, cache=True)
-def cell_keys(f, grid, keys):
-    """Row-major cell index of every particle (clamped into the grid)."""
-    x = f[X]
-    y = f[Y]
-    for i in nb.prange(x.size):
-        cx, cy = cell_of(x[i], y[i], grid)
+def cell_keys(f, ik, dt, grid, keys):
+    """Row-major cell index of every particle (clamped into the grid), where it is for
+    ``dt = 0``, or at the half step of a step dt for the half-step sort: fluid particles at
+    x + dt/2 u, the others where they are (walls stay, bodies are placed before)."""
+    kind = ik[KIND]
+    half = 0.5 * dt
+    for i in nb.prange(f.shape[1]):
+        x = f[X, i]
+        y = f[Y, i]
+        if half != 0.0 and kind[i] == FLUID:
+            x = x + half * f[U, i]
+            y = y + half * f[V, i]
+        cx, cy = cell_of(x, y, grid)
         keys[i] = cy * grid.nx + cx
 
 
@@ -127,7 +134,8 @@ def resort(keys, sorted_keys, old_start, cell_start, order, budget):
     starts). Returns False (outputs undefined) once that extra work passes ``budget``; then
     run ``counting_sort`` (and ``sorted_keys_of``) instead."""
     n = keys.size
-    cell_start[:] = old_start
+    for c in range(old_start.size):  # a loop: a slice assignment compiles its error message
+        cell_start[c] = old_start[c]
     work = 0
     last = -1  # the largest key placed so far
     for k in range(n):
@@ -247,16 +255,3 @@ def sort_by_bands(keys, old_start, ncx, ncy, bounds, band_n, cell_start, cursor,
                 cursor[k] += 1
     cell_start[ncx * ncy] = keys.size
     return True
-
-
-@nb.njit(parallel=True, cache=True)
-def reorder(order, f_src, f_dst, i_src, i_dst, nf):
-    """Gather the first ``nf`` float fields and every integer field into sorted order (one
-    pass over memory)."""
-    ni = i_src.shape[0]
-    for k in nb.prange(order.size):
-        o = order[k]
-        for a in range(nf):
-            f_dst[a, k] = f_src[a, o]
-        for a in range(ni):
-            i_dst[a, k] = i_src[a, o]

@@ -63,10 +63,13 @@ def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badne
                     badness[ESCAPE, c] = out
                     worst[ESCAPE, c] = i
         pmax[c] = pm
-    return pmax.max()
+    pm = pmax[0]
+    for c in range(1, NCHUNK):  # a loop: ndarray.max compiles for a second
+        pm = max(pm, pmax[c])
+    return pm
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _depth_in_wedge(px, py, xk, yk, c, s, tanb, height):
     """Depth of a point inside a wedge (keel (xk, yk), heel with cosine c and sine s, deadrise
     tan(beta) = tanb, chine height ``height`` above the keel); negative outside."""

@@ -11,49 +11,36 @@ Second order with two force evaluations per step. (A plain kick-drift-kick that 
 and velocity together with lagged rates is forward Euler on the acoustic pair and blows up.)
 
 Fewer passes over memory: the predictor is done inside the half-step cell sort (the keys are
-those of the predicted positions, and the gather into the new order writes the start-of-step
-copies and the half state in one pass, ``reorder_predict``), and the corrector computes the
-next step's limits as it goes (``corrector``). Both give bitwise the values of separate passes.
+those of the predicted positions, ``cells.cell_keys`` with dt, and the gather into the new
+order writes the start-of-step copies and the half state in one pass, ``reorder``), and the
+corrector computes the next step's limits as it goes (``corrector``). Both give bitwise the
+values of separate passes.
 """
 
 import numba as nb
 
-from .cells import cell_of
 from .fields import (AX, AY, DRHO, FLUID, KIND, M, REORDER_HALF, RHO, RHO0, U, U0, V, V0,
                      VMAX_MU, X, X0, Y, Y0)
 from .rates import NCHUNK, fold_limits, reduce_limits
 
 
 @nb.njit(parallel=True, cache=True)
-def predicted_keys(f, ik, dt, grid, keys):
-    """Cell of every particle at the half step (as ``cells.cell_keys``): fluid particles at
-    x + dt/2 u, the others where they are (walls stay, bodies are placed before)."""
-    kind = ik[KIND]
-    half = 0.5 * dt
-    for i in nb.prange(f.shape[1]):
-        x = f[X, i]
-        y = f[Y, i]
-        if kind[i] == FLUID:
-            x = x + half * f[U, i]
-            y = y + half * f[V, i]
-        cx, cy = cell_of(x, y, grid)
-        keys[i] = cy * grid.nx + cx
-
-
-@nb.njit(parallel=True, cache=True)
-def reorder_predict(order, f_src, f_dst, i_src, i_dst, dt):
-    """The half-step gather into the cell order ``order`` with the predictor in it: every fluid
-    particle's start-of-step state goes to X0 .. RHO0 and its half state to X .. RHO; the
-    other particles' first REORDER_HALF rows are copied (as ``cells.reorder``)."""
+def reorder(order, f_src, f_dst, i_src, i_dst, rows, dt):
+    """Gather the particles into the cell order ``order``: every integer row, and for
+    ``dt = 0`` the first ``rows`` float rows. For dt > 0 this is the half-step gather with the
+    predictor in it: every fluid particle's start-of-step state goes to X0 .. RHO0 and its half
+    state to X .. RHO (with AX, AY, M); the other particles' first REORDER_HALF rows are
+    copied. One pass over memory either way (one compiled function for both sorts)."""
     half = 0.5 * dt
     kind = i_src[KIND]
     ni = i_src.shape[0]
+    copied = REORDER_HALF if half != 0.0 else rows
     for k in nb.prange(order.size):
         o = order[k]
         for a in range(ni):
             i_dst[a, k] = i_src[a, o]
-        if kind[o] != FLUID:
-            for a in range(REORDER_HALF):
+        if half == 0.0 or kind[o] != FLUID:
+            for a in range(copied):
                 f_dst[a, k] = f_src[a, o]
             continue
         x, y, u, v, rho = f_src[X, o], f_src[Y, o], f_src[U, o], f_src[V, o], f_src[RHO, o]

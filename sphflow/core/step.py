@@ -28,6 +28,12 @@ PHASES = ("neighbours", "rates", "integration")
 BAND_SORT_WORK = 15_000
 
 
+def sorts_by_bands(threads, n):
+    """Whether the cell sort of ``n`` particles runs by bands of rows (``cells.sort_by_bands``)
+    on ``threads`` threads."""
+    return threads > 1 and threads * n >= BAND_SORT_WORK
+
+
 def specialise(dispatcher, args, literals):
     """Compile (or load from cache) ``dispatcher`` for the positional ``args`` with the
     parameters named in ``literals`` as compile-time literals, and return the compiled entry
@@ -198,14 +204,12 @@ class Stepper:
         """Counting-sort the particles by cell; the first ``rows`` float fields follow them.
         With ``predict_dt`` this is the half-step sort with the fluid predictor in it: the
         particles are sorted by their half-step cells and arrive there at the half state
-        (``integrate.reorder_predict``; the first REORDER_HALF rows)."""
-        if predict_dt is None:
-            cells.cell_keys(self.f, self.grid, self.keys)
-        else:
-            integrate.predicted_keys(self.f, self.ik, predict_dt, self.grid, self.keys)
+        (``integrate.reorder``; the first REORDER_HALF rows)."""
+        dt = 0.0 if predict_dt is None else predict_dt
+        cells.cell_keys(self.f, self.ik, dt, self.grid, self.keys)
         self.cell_start, self.cell_start_old = self.cell_start_old, self.cell_start
         threads = numba.get_num_threads()
-        if self.in_cell_order and threads > 1 and threads * self.n >= BAND_SORT_WORK and \
+        if self.in_cell_order and sorts_by_bands(threads, self.n) and \
                 self.sort_by_bands(threads):
             self.sorted_keys_valid = False
         elif not (self.in_cell_order and self.sorted_keys_valid and
@@ -215,11 +219,7 @@ class Stepper:
             cells.sorted_keys_of(self.keys, self.order, self.sorted_keys)
             self.sorted_keys_valid = True
         self.in_cell_order = True
-        if predict_dt is None:
-            cells.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows)
-        else:
-            integrate.reorder_predict(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp,
-                                      predict_dt)
+        integrate.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows, dt)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
 

@@ -74,7 +74,7 @@ def strip_orders(ncy, rows):
     return out
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _block_span(b, ncx, ncy, rows, cols):
     """Cell rows cy0:cy1 and columns cx0:cx1 of the block with flat index b."""
     nbx = (ncx + cols - 1) // cols
@@ -123,72 +123,6 @@ def share_cuts(weights, orders, counts, threads, cuts):
             cuts[colour, r] = counts[colour]
 
 
-@nb.njit(inline="always", cache=True)
-def _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel, use_delta, tensile,
-          walls, shifting, conc):
-    """One pair (i, j) of the half stencil, applied to both particles (to fluid ones only);
-    particle i's fields are passed in, read once for all its pairs. With ``shifting`` the
-    pair's concentration terms go into ``conc`` too."""
-    x = f[X]
-    y = f[Y]
-    kj = kind[j]
-    if ki != FLUID and kj != FLUID:
-        return
-    dx = xi - x[j]
-    dy = yi - y[j]
-    r2 = dx * dx + dy * dy
-    if r2 >= lc.supp2:
-        return
-    rhoj = f[RHO, j]
-    both = ki == FLUID and kj == FLUID
-    # the pair's wall or body particle (kind FLUID for two fluid particles)
-    kw = kj if ki == FLUID else ki
-    xw = x[j] if ki == FLUID else xi
-    yw = y[j] if ki == FLUID else yi
-    fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy, ui - f[U, j],
-                                      vi - f[V, j], pri, w[PR, j], rhoi, rhoj, tri, w[TR, j], kw,
-                                      xw, yw, lc)
-    mi = f[M, i]
-    mj = f[M, j]
-    gx = coef * fij * dx
-    gy = coef * fij * dy
-    dr = fij * vdotr
-    # the largest approach is kept by max() (select mu if mu > the slot's value, else the
-    # value: bitwise the rule ``if mu > slot: slot = mu``), so its store is unconditional: as
-    # a branch it was mispredicted so often that the loop took 15-18% longer (RESULTS,
-    # "One branch in the pair loop")
-    if ki == FLUID:
-        f[AX, i] -= mj * gx
-        f[AY, i] -= mj * gy
-        f[DRHO, i] += mj * dr
-        w[VMAX_MU, i] = max(w[VMAX_MU, i], mu)
-    if kj == FLUID:
-        f[AX, j] += mi * gx
-        f[AY, j] += mi * gy
-        f[DRHO, j] += mi * dr
-        w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
-    if use_delta:
-        if both:
-            g = lc.diff * fij * r2 / (r2 + lc.eta2)
-            drho = rhoj - rhoi - lc.hydro * dy
-            f[DRHO, i] -= g * drho * mj / rhoj
-            f[DRHO, j] -= g * (-drho) * mi / rhoi
-    if shifting:
-        a, d = concentration_weight(kernel, r2, fij, lc)
-        if ki == FLUID:
-            volj = mj / rhoj
-            conc[0, i] += a * volj * dx
-            conc[1, i] += a * volj * dy
-            conc[2, i] -= d * volj
-        if kj == FLUID:
-            voli = mi / rhoi
-            conc[0, j] -= a * voli * dx
-            conc[1, j] -= a * voli * dy
-            conc[2, j] -= d * voli
-        if not both:  # the pair's fluid particle has a wall or body particle in its support
-            conc[WALL_ROW, i if ki == FLUID else j] = 1.0
-
-
 @nb.njit(parallel=True, cache=True)
 def _start_rates(f, w, ik, gx, gy, shifting, conc):
     """Fluid rates start from gravity (walls keep their own motion), the concentration sums
@@ -208,14 +142,24 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
                 conc[WALL_ROW, i] = 0.0
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(cache=True)
 def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, kernel, use_delta,
                 tensile, walls, shifting, conc):
     """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
-    run's ``Constants`` c and the grid's ``reach``. (The loop's ``PairLoop`` is derived here,
-    inside the parallel loop: passed into it from outside, the blocks loop measured 3-5%
-    slower.)"""
+    run's ``Constants`` c and the grid's ``reach``: each pair (i, j) computed once and applied
+    to both particles (to fluid ones only). Particle i's partners are the later particles of
+    its own cell and the ``reach`` cells to its right (one run of the sorted order), then the
+    cells cx - reach .. cx + reach of each of the ``reach`` rows above, in that order. With
+    ``shifting`` the pairs' concentration terms go into ``conc`` too."""
     kind = ik[KIND]
+    x = f[X]
+    y = f[Y]
+    u = f[U]
+    v = f[V]
+    rho = f[RHO]
+    m = f[M]
+    pr = w[PR]
+    tr = w[TR]
     lc = pair_loop(c)
     for cy in range(cy0, cy1):
         row = cy * ncx
@@ -224,23 +168,78 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
             x_lo = max(cx - reach, 0)
             x_hi = min(cx + reach, ncx - 1) + 1
             y_hi = min(cy + reach + 1, ncy)
-            right_end = cell_start[row + x_hi]
             for i in range(cell_start[c], cell_start[c + 1]):
                 ki = kind[i]
-                xi = f[X, i]
-                yi = f[Y, i]
-                ui = f[U, i]
-                vi = f[V, i]
-                rhoi = f[RHO, i]
-                pri = w[PR, i]
-                tri = w[TR, i]
-                for j in range(i + 1, right_end):
-                    _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
-                          use_delta, tensile, walls, shifting, conc)
-                for ry in range(cy + 1, y_hi):
-                    for j in range(cell_start[ry * ncx + x_lo], cell_start[ry * ncx + x_hi]):
-                        _pair(f, w, kind, i, j, xi, yi, ui, vi, rhoi, pri, tri, ki, lc, kernel,
-                              use_delta, tensile, walls, shifting, conc)
+                xi = x[i]
+                yi = y[i]
+                ui = u[i]
+                vi = v[i]
+                rhoi = rho[i]
+                pri = pr[i]
+                tri = tr[i]
+                mi = m[i]
+                for ry in range(cy, y_hi):
+                    if ry == cy:  # the rest of its own row: one run of the sorted order
+                        j0 = i + 1
+                    else:
+                        j0 = cell_start[ry * ncx + x_lo]
+                    for j in range(j0, cell_start[ry * ncx + x_hi]):
+                        kj = kind[j]
+                        if ki != FLUID and kj != FLUID:
+                            continue
+                        dx = xi - x[j]
+                        dy = yi - y[j]
+                        r2 = dx * dx + dy * dy
+                        if r2 >= lc.supp2:
+                            continue
+                        rhoj = rho[j]
+                        both = ki == FLUID and kj == FLUID
+                        # the pair's wall or body particle (kind FLUID for two fluid particles)
+                        kw = kj if ki == FLUID else ki
+                        xw = x[j] if ki == FLUID else xi
+                        yw = y[j] if ki == FLUID else yi
+                        fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy,
+                                                          ui - u[j], vi - v[j], pri, pr[j], rhoi,
+                                                          rhoj, tri, tr[j], kw, xw, yw, lc)
+                        mj = m[j]
+                        gx = coef * fij * dx
+                        gy = coef * fij * dy
+                        dr = fij * vdotr
+                        # the largest approach is kept by max() (select mu if mu > the slot's
+                        # value, else the value: bitwise the rule ``if mu > slot: slot = mu``),
+                        # so its store is unconditional: as a branch it was mispredicted so
+                        # often that the loop took 15-18% longer (RESULTS, "One branch in the
+                        # pair loop")
+                        if ki == FLUID:
+                            f[AX, i] -= mj * gx
+                            f[AY, i] -= mj * gy
+                            f[DRHO, i] += mj * dr
+                            w[VMAX_MU, i] = max(w[VMAX_MU, i], mu)
+                        if kj == FLUID:
+                            f[AX, j] += mi * gx
+                            f[AY, j] += mi * gy
+                            f[DRHO, j] += mi * dr
+                            w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
+                        if use_delta:
+                            if both:
+                                g = lc.diff * fij * r2 / (r2 + lc.eta2)
+                                drho = rhoj - rhoi - lc.hydro * dy
+                                f[DRHO, i] -= g * drho * mj / rhoj
+                                f[DRHO, j] -= g * (-drho) * mi / rhoi
+                        if shifting:
+                            a, d = concentration_weight(kernel, r2, fij, lc)
+                            if ki == FLUID:
+                                volj = mj / rhoj
+                                conc[0, i] += a * volj * dx
+                                conc[1, i] += a * volj * dy
+                                conc[2, i] -= d * volj
+                            if kj == FLUID:
+                                voli = mi / rhoi
+                                conc[0, j] -= a * voli * dx
+                                conc[1, j] -= a * voli * dy
+                                conc[2, j] -= d * voli
+                            if not both:  # a wall or body particle in the fluid one's support
+                                conc[WALL_ROW, i if ki == FLUID else j] = 1.0
 
 
 @nb.njit(parallel=True, cache=True)
@@ -305,7 +304,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
                             kernel, use_delta, tensile, walls, shifting, conc)
 
 
-@nb.njit(inline="always", cache=True)
+@nb.njit(forceinline=True, cache=True)
 def _pairs_of(x, y, kind, i, j0, j1, supp2):
     count = 0
     for j in range(j0, j1):

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, reorder, resort,
+from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, resort,
                                 row_span, sort_by_bands, sorted_keys_of, stencil_rows)
 from sphflow.core.fields import NF, NI, X, Y
 from tests.helpers import sorted_into_cells
@@ -52,26 +52,11 @@ def test_the_stencil_of_a_cell_holds_every_neighbour(reach):
         assert set(near) <= set(found)
 
 
-def test_reorder_gathers_every_field():
-    rng = np.random.default_rng(5)
-    f = rng.uniform(size=(NF, 50))
-    ik = rng.integers(0, 9, size=(NI, 50))
-    order = rng.permutation(50)
-    f2, ik2 = np.zeros_like(f), np.empty_like(ik)
-    reorder(order, f, f2, ik, ik2, NF)
-    np.testing.assert_array_equal(f2, f[:, order])
-    np.testing.assert_array_equal(ik2, ik[:, order])
-    f3 = np.zeros_like(f)
-    reorder(order, f, f3, ik, ik2, 3)  # only the first three float fields
-    np.testing.assert_array_equal(f3[:3], f[:3, order])
-    assert not f3[3:].any()
-
-
 def _keys(x, y, grid):
     f = np.zeros((NF, x.size))
     f[X], f[Y] = x, y
     keys = np.zeros(x.size, dtype=np.int64)
-    cell_keys(f, grid, keys)
+    cell_keys(f, np.zeros((NI, x.size), dtype=np.int64), 0.0, grid, keys)
     return keys
 
 

@@ -52,7 +52,7 @@ def _random_state(n=500, seed=4):
 def test_half_step_sort_gathers_the_predictor_state_into_the_new_order():
     from sphflow.core.fields import (AX, AY, DRHO, FLUID, KIND, M, REORDER_HALF, RHO, RHO0,
                                      U0, V0, X0, Y0)
-    from sphflow.core.integrate import reorder_predict
+    from sphflow.core.integrate import reorder
 
     f, _, ik, rng = _random_state()
     dt = 0.37
@@ -68,7 +68,7 @@ def test_half_step_sort_gathers_the_predictor_state_into_the_new_order():
     order = rng.permutation(f.shape[1])
     f_dst = np.full_like(f, np.nan)
     ik_dst = np.zeros_like(ik)
-    reorder_predict(order, f, f_dst, ik, ik_dst, dt)
+    reorder(order, f, f_dst, ik, ik_dst, REORDER_HALF, dt)
     np.testing.assert_array_equal(f_dst[:REORDER_HALF], want[:REORDER_HALF, order])
     np.testing.assert_array_equal(ik_dst, ik[:, order])
     assert M < REORDER_HALF <= DRHO
@@ -77,7 +77,6 @@ def test_half_step_sort_gathers_the_predictor_state_into_the_new_order():
 def test_half_step_keys_are_the_cells_of_the_predicted_positions():
     from sphflow.core.cells import Grid, cell_keys
     from sphflow.core.fields import FLUID, KIND
-    from sphflow.core.integrate import predicted_keys
 
     f, _, ik, _ = _random_state()
     grid = Grid.over(0.0, 0.0, 1.2, 1.0, 0.07)
@@ -87,11 +86,29 @@ def test_half_step_keys_are_the_cells_of_the_predicted_positions():
     moved[X, fluid] = f[X, fluid] + 0.5 * dt * f[U, fluid]
     moved[Y, fluid] = f[Y, fluid] + 0.5 * dt * f[V, fluid]
     want = np.zeros(f.shape[1], dtype=np.int64)
-    cell_keys(moved, grid, want)
+    cell_keys(moved, ik, 0.0, grid, want)  # where the moved ones are now
     got = np.zeros_like(want)
-    predicted_keys(f, ik, dt, grid, got)
+    cell_keys(f, ik, dt, grid, got)
     np.testing.assert_array_equal(got, want)
     assert np.any(moved[X, fluid] > 1.2) and np.any(moved[Y, fluid] > 1.0)  # clamped ones
+    cx = np.clip(((moved[X] - grid.x0) * grid.inv_size).astype(int), 0, grid.nx - 1)
+    cy = np.clip(((moved[Y] - grid.y0) * grid.inv_size).astype(int), 0, grid.ny - 1)
+    np.testing.assert_array_equal(want, cy * grid.nx + cx)
+
+
+def test_the_plain_reorder_gathers_the_first_rows_and_every_integer_row():
+    from sphflow.core.integrate import reorder
+
+    f, _, ik, rng = _random_state(50)
+    order = rng.permutation(50)
+    f2, ik2 = np.zeros_like(f), np.empty_like(ik)
+    reorder(order, f, f2, ik, ik2, f.shape[0], 0.0)
+    np.testing.assert_array_equal(f2, f[:, order])
+    np.testing.assert_array_equal(ik2, ik[:, order])
+    f3 = np.zeros_like(f)
+    reorder(order, f, f3, ik, ik2, 3, 0.0)  # only the first three float fields
+    np.testing.assert_array_equal(f3[:3], f[:3, order])
+    assert not f3[3:].any()
 
 
 def test_corrector_returns_the_limits_of_a_separate_pass():
