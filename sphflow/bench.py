@@ -185,13 +185,22 @@ def bench(scene, sizes, threads, parallels, steps, warmup, repeats, extra=(), co
     (repeat 1 of every case, then repeat 2, ...) so that a noisy spell on a shared machine
     falls on all cases alike; ratios between them are what to read. With ``count``, only the
     counted columns (``COUNT_COLUMNS``), and nothing is timed."""
-    cases = [Case(scene, size, par, warmup, extra) for size in sizes for par in parallels]
+    # built for the most threads timed: what the stepper compiles (the sort by bands) may
+    # depend on it
+    built = (*extra, f"threads={max(threads)}") if not count else extra
+    cases = [Case(scene, size, par, warmup, built) for size in sizes for par in parallels]
     if count:
         return [case.count_row(t) for case in cases for t in threads]
-    for _ in range(repeats):
-        for case in cases:
-            for t in threads:
-                case.time(t, steps)
+    import numba
+
+    before = numba.get_num_threads()
+    try:
+        for _ in range(repeats):
+            for case in cases:
+                for t in threads:
+                    case.time(t, steps)
+    finally:
+        numba.set_num_threads(before)
     return [case.row(t) for case in cases for t in threads]
 
 

@@ -10,6 +10,7 @@ import logging
 import platform
 import subprocess
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,10 +55,10 @@ def build(plan):
     return plan.scene.build(plan.dx, plan.layers, p.rho0, p.b)
 
 
-def compile_core(params, with_body=False):
+def compile_core(params, with_body=False, band_sort=True):
     """Compile (or load from Numba's cache) every function the stepper calls, on a tiny dummy
-    tank with the same types and literals (and a one-particle body if the scene has one);
-    returns the seconds it took."""
+    tank with the same types and literals (and a one-particle body if the scene has one; the
+    parallel sort by bands only with ``band_sort``); returns the seconds it took."""
     from .core.body import RigidBody
     from .core.fields import BODY, FLUID, WALL
     from .core.step import Stepper
@@ -87,21 +88,36 @@ def compile_core(params, with_body=False):
                  container=(0.0, 8 * dx, 0.0))
     st.prepare()
     st.step(st.next_dt())
-    st.cell_start_old[:] = st.cell_start
-    st.sort_by_bands(2)  # the sort the loop uses from 2 threads
+    if band_sort:
+        st.cell_start_old[:] = st.cell_start
+        st.sort_by_bands(2)  # the sort the loop uses from 2 threads
     return time.perf_counter() - t0
 
 
 def make_stepper(plan, parts, body):
     """Compile (or load) the core for this plan and build its stepper over the particles
     ``parts`` (with the rigid ``body``, or None); returns (stepper, seconds the compilation
-    took)."""
-    from .core.step import Stepper
+    took). The parallel sort by bands is compiled only where the run's threads use it."""
+    from .core.step import Stepper, sorts_by_bands
 
-    compile_s = compile_core(plan.params, with_body=body is not None)
+    compile_s = compile_core(plan.params, with_body=body is not None,
+                             band_sort=sorts_by_bands(plan.spec.threads, parts.n))
     stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
                       parts.box, plan.params, body=body, container=parts.container)
     return stepper, compile_s
+
+
+@contextmanager
+def threads_in_use(threads):
+    """``use_threads(threads)`` inside the block, and the thread count of before after it."""
+    import numba
+
+    before = numba.get_num_threads()
+    use_threads(threads)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
 
 
 def use_threads(threads):
@@ -201,12 +217,16 @@ def simulation(spec, plan, stepper, parts, out_dir, attrs, compile_s, saved=None
 
 def run(spec: RunSpec, out_dir, saved=None) -> Outcome:
     """Run one simulation into ``out_dir`` (particles.nc, series.nc, checkpoint.nc) and return
-    its outcome; with ``saved`` (a ``checkpoint.Saved`` of this run), continue from it."""
+    its outcome; with ``saved`` (a ``checkpoint.Saved`` of this run), continue from it. Numba's
+    thread count is the run's inside it and as before after it."""
+    with threads_in_use(spec.threads):
+        return _run(spec, Path(out_dir), saved)
+
+
+def _run(spec, out_dir, saved):
     from .checkpoint import restore
     from .preflight import plan as plan_of
 
-    out_dir = Path(out_dir)
-    use_threads(spec.threads)
     plan = plan_of(spec)
     parts, body = build(plan)
     log.info("scene %s: %d particles (%d fluid), dx = %.4g m, h = %.4g m, c0 = %.4g m/s, "
