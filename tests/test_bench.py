@@ -6,9 +6,16 @@ from sphflow.bench import COLUMNS, COUNT_COLUMNS, bench, main
 
 
 def test_bench_prints_and_writes_a_row_per_size_strategy_and_thread_count(tmp_path, capsys):
+    import numba
+
+    numba.set_num_threads(1)
     out = tmp_path / "bench.csv"
-    assert main(["--scene", "hydrostatic", "--sizes", "tiny", "--threads", "1,2",
-                 "--steps", "1", "--warmup", "0", "--repeats", "2", "--csv", str(out)]) == 0
+    try:
+        assert main(["--scene", "hydrostatic", "--sizes", "tiny", "--threads", "1,2",
+                     "--steps", "1", "--warmup", "0", "--repeats", "2", "--csv", str(out)]) == 0
+        assert numba.get_num_threads() == 1  # left as the bench found it
+    finally:
+        numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     rows = list(csv.DictReader(out.open()))
     assert [(r["parallel"], r["threads"]) for r in rows] == [
         ("gather", "1"), ("gather", "2"), ("strips", "1"), ("strips", "2")]

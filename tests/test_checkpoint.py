@@ -2,13 +2,14 @@
 go on where they stopped (killed, interrupted or completed) bitwise as if never stopped."""
 
 import json
+import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import netCDF4
+import numba
 import numpy as np
 import pytest
 import xarray as xr
@@ -100,7 +101,9 @@ def test_a_completed_run_extended_equals_the_longer_run(tmp_path):
     long.mkdir()
     short.mkdir()
     assert run(run_spec([*BASE, "t_end=0.012"]), long).status == "completed"
-    assert run(run_spec([*BASE, "t_end=0.005"]), short).status == "completed"
+    first = min(2, numba.config.NUMBA_NUM_THREADS)  # not "all cores": what the test says
+    assert run(run_spec([*BASE, "t_end=0.005", f"threads={first}"]), short).status == \
+        "completed"
     saved = checkpoint.read(short / checkpoint.FILE)
     assert saved.t < 0.005  # before the landing step
     spec = run_spec([*BASE, "t_end=0.012", f"resume={short}", "threads=1"])
@@ -111,7 +114,7 @@ def test_a_completed_run_extended_equals_the_longer_run(tmp_path):
         assert s.attrs["steps"] == segments[-1]["end_step"]
     assert [seg["status"] for seg in segments] == ["completed", "completed"]
     assert segments[0]["t_end"] == 0.005 and segments[1]["t_start"] == saved.t
-    assert [seg["threads"] for seg in segments] == [2, 1]
+    assert [seg["threads"] for seg in segments] == [first, 1]
 
 
 def test_a_resumed_run_restores_every_carried_value(tmp_path):
@@ -127,26 +130,68 @@ def test_a_resumed_run_restores_every_carried_value(tmp_path):
     assert saved.values["stepper"]["evaluations"] == 2 * saved.step
 
 
+# Runs the command line and kills its own process (SIGKILL: nothing is flushed or closed) at a
+# set point: KILL_STEPS steps after the KILL_AFTER-th checkpoint written to a path containing
+# KILL_IN, or with KILL_FSYNC, at that fsync of a checkpoint write (after its data, before the
+# rename). Checkpoints every step (output.checkpoint_minutes tiny) make the point a step count.
+_KILL = r"""
+import os, signal, sys
+from sphflow import checkpoint, cli
+from sphflow.core.step import Stepper
+
+after, steps = int(os.environ.get("KILL_AFTER", 0)), int(os.environ.get("KILL_STEPS", 0))
+where, at_fsync = os.environ.get("KILL_IN", ""), int(os.environ.get("KILL_FSYNC", 0))
+seen = {"written": 0, "steps": 0, "fsync": 0}
+write, step, fsync = checkpoint.write, Stepper.step, checkpoint.os.fsync
+
+
+def counted_write(path, saved):
+    write(path, saved)
+    seen["written"] += where in str(path)
+
+
+def counted_step(self, dt):
+    if after and seen["written"] >= after:
+        seen["steps"] += 1
+        if seen["steps"] > steps:
+            os.kill(os.getpid(), signal.SIGKILL)
+    return step(self, dt)
+
+
+def counted_fsync(fd):
+    seen["fsync"] += 1
+    if seen["fsync"] == at_fsync:
+        os.kill(os.getpid(), signal.SIGKILL)
+    fsync(fd)
+
+
+checkpoint.write, Stepper.step, checkpoint.os.fsync = counted_write, counted_step, counted_fsync
+sys.exit(cli.main(sys.argv[1:]))
+"""
+EVERY_STEP = "output.checkpoint_minutes=0.000001"
+
+
+def _killed(*args, cwd, **kill):
+    env = dict(os.environ, **{k: str(v) for k, v in kill.items()})
+    return subprocess.run([sys.executable, "-c", _KILL, *args], cwd=cwd, env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
 @pytest.mark.slow
-def test_sigkill_at_a_random_moment_then_resume_gives_the_run_never_stopped(tmp_path):
-    args = ["scene=wedge", "size=small", "t_end=0.04", "output.dt=0.005",
-            "output.progress=off"]
+def test_sigkill_mid_run_then_resume_gives_the_run_never_stopped(tmp_path):
+    args = ["scene=wedge", "size=tiny", "t_end=0.02", "output.dt=0.005", "output.progress=off"]
     done = _sphflow(*args, "hydra.run.dir=whole", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    proc = subprocess.Popen([sys.executable, "-m", "sphflow.cli", *args, "threads=1",
-                             "output.checkpoint_minutes=0.002", "hydra.run.dir=killed"],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    ckpt = tmp_path / "killed" / checkpoint.FILE
-    start = time.time()
-    while not ckpt.exists() and time.time() - start < 120:
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.05)
-    time.sleep(np.random.default_rng().uniform(0.1, 1.0))  # somewhere in the first third
-    proc.send_signal(signal.SIGKILL)
-    proc.communicate(timeout=60)
+    killed = _killed(*args, "threads=1", EVERY_STEP, "hydra.run.dir=killed", cwd=tmp_path,
+                     KILL_AFTER=20, KILL_STEPS=7)  # 7 steps past the 20th checkpoint
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
     with xr.open_dataset(tmp_path / "killed" / "series.nc") as s:
         assert s.attrs["status"] == "running"  # it really was killed mid-run
-    resumed = _sphflow("resume=killed", "threads=2", cwd=tmp_path)
+    with xr.open_dataset(tmp_path / "whole" / "series.nc") as s:
+        assert 19 <= checkpoint.read(tmp_path / "killed" / checkpoint.FILE).step < \
+            s.attrs["steps"] - 7
+    resumed = _sphflow("resume=killed", "threads=2", "output.checkpoint_minutes=10",
+                       cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
     assert_same_data(tmp_path / "whole", tmp_path / "killed")
     with xr.open_dataset(tmp_path / "killed" / "series.nc") as s:
@@ -154,34 +199,19 @@ def test_sigkill_at_a_random_moment_then_resume_gives_the_run_never_stopped(tmp_
     assert statuses == ["killed", "completed"]
 
 
-_KILL_IN_WRITE = r"""
-import os, signal, sys
-from sphflow import checkpoint, cli
-calls = []
-real = checkpoint.os.fsync
-def fsync(fd):  # the third checkpoint dies after its data are written, before the rename
-    calls.append(fd)
-    if len(calls) == 5:
-        os.kill(os.getpid(), signal.SIGKILL)
-    real(fd)
-checkpoint.os.fsync = fsync
-sys.exit(cli.main(sys.argv[1:]))
-"""
-
-
 @pytest.mark.slow
 def test_sigkill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
     args = ["scene=wedge", "size=tiny", "t_end=0.02", "output.dt=0.005", "output.progress=off"]
     done = _sphflow(*args, "hydra.run.dir=whole", cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    killed = subprocess.run([sys.executable, "-c", _KILL_IN_WRITE, *args,
-                             "output.checkpoint_minutes=0.0005", "hydra.run.dir=killed"],
-                            cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    # a checkpoint write fsyncs its data, then the folder after the rename: the 5th fsync is
+    # the third checkpoint's data
+    killed = _killed(*args, EVERY_STEP, "hydra.run.dir=killed", cwd=tmp_path, KILL_FSYNC=5)
     assert killed.returncode == -signal.SIGKILL, killed.stderr
     assert (tmp_path / "killed" / "checkpoint.nc.tmp").exists()  # the one being written
     before = checkpoint.read(tmp_path / "killed" / checkpoint.FILE)  # the previous one, whole
     assert before.step > 0
-    resumed = _sphflow("resume=killed", cwd=tmp_path)
+    resumed = _sphflow("resume=killed", "output.checkpoint_minutes=10", cwd=tmp_path)
     assert resumed.returncode == 0, resumed.stderr
     assert_same_data(tmp_path / "whole", tmp_path / "killed")
 
@@ -190,15 +220,11 @@ def test_sigkill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
 def test_a_sweep_resumed_runs_again_only_its_killed_and_failed_jobs(tmp_path):
     sweep = ["-m", "scene=hydrostatic", "size=tiny", "t_end=0.6", "solver.cfl=3.5,0.2,0.25",
              "output.progress=off", "output.checkpoint_minutes=0.002", "hydra.sweep.dir=sw"]
-    proc = subprocess.Popen([sys.executable, "-m", "sphflow.cli", *sweep], cwd=tmp_path,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
-    last = tmp_path / "sw" / "2" / checkpoint.FILE
-    start = time.time()
-    while not last.exists() and time.time() - start < 300:
-        assert proc.poll() is None, proc.communicate()
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)  # during the third job
-    proc.communicate(timeout=60)
+    # the sweep's process dies in its third job, 5 steps after that job's first checkpoint
+    # (0.12 s into a job of thousands of steps)
+    killed = _killed(*sweep, cwd=tmp_path, KILL_AFTER=1, KILL_STEPS=5,
+                     KILL_IN=f"sw{os.sep}2{os.sep}")
+    assert killed.returncode == -signal.SIGKILL, killed.stderr
     status = {}
     for job in ("0", "1", "2"):
         with xr.open_dataset(tmp_path / "sw" / job / "series.nc") as s:

@@ -59,13 +59,10 @@ def test_a_sensor_averages_its_footprint_and_a_dry_part_reads_zero():
 
 
 @pytest.mark.slow
-def test_wall_gauges_of_a_tank_at_rest_read_the_hydrostatic_pressure(tmp_path):
-    gauges = ("[{name:L10,x:0.0,y:0.1},{name:L25,x:0.0,y:0.25},{name:R10,x:1.0,y:0.1},"
-              "{name:B,x:0.5,y:0.0,size:0.1}]")
-    spec = run_spec(["scene=hydrostatic", "size=tiny", "output.progress=off",
-                     f"scene.gauges={gauges}"])
-    assert run(spec, tmp_path).status == "completed"
-    with xr.open_dataset(tmp_path / "series.nc") as s:
+@pytest.mark.xdist_group("hydrostatic_tank")
+def test_wall_gauges_of_a_tank_at_rest_read_the_hydrostatic_pressure(hydrostatic_tank):
+    # the gauges of conftest.TANK_GAUGES
+    with xr.open_dataset(hydrostatic_tank / "series.nc") as s:
         assert list(s.gauge.values) == ["L10", "L25", "R10", "B"]
         assert s.gauge_p.dims == ("t", "gauge") and s.gauge_p.units == "Pa"
         depth = s.attrs["water_depth"]
@@ -88,7 +85,7 @@ def test_gauges_and_the_surface_file_are_bitwise_the_same_on_1_and_2_threads(tmp
                 xr.open_dataset(out / "surface.nc") as f:
             data.append((s.gauge_p.values.copy(), f.p.values.copy(), f.z.values.copy()))
             assert f.sizes["time"] >= 15 and f.attrs["deadrise"] == 20.0
-            assert 0.0 < s.attrs["time_surface_s"] < s.attrs["wall_time_s"]
+            assert s.attrs["time_surface_s"] > 0.0  # its own timer
             assert np.abs(np.diff(f.s.values[f.side.values > 0])).max() <= f.attrs["dx"]
     for a, b in zip(*data):
         np.testing.assert_array_equal(a, b)

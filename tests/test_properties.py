@@ -66,8 +66,9 @@ def test_kernel_is_positive_decreasing_and_compact(kernel, q, h):
 
 
 @settings(max_examples=4, deadline=None)
-@given(threads=st.integers(1, numba.config.NUMBA_NUM_THREADS), seed=st.integers(0, 99))
+@given(threads=st.integers(2, max(2, numba.config.NUMBA_NUM_THREADS)), seed=st.integers(0, 99))
 def test_rates_are_identical_for_any_thread_count(threads, seed):
+    # against one thread: a draw of 1 would compare a run with itself
     from tests.core.test_strips import _block
 
     def one_step():

@@ -48,60 +48,90 @@ def test_a_completed_run_reports_its_compressibility_error(tmp_path):
         assert 0.0 < s.attrs["error_density_max"] < 0.05
 
 
-_COLD_CACHE = r"""
-import json, sys, tempfile, time
+_SIGNATURES = r"""
+import json, sys, tempfile
 from pathlib import Path
-import numpy as np
+from numba.core.dispatcher import Dispatcher
 from sphflow import run as R
 from sphflow.config import run_spec
 from sphflow.preflight import plan
 from sphflow.simulation import Callback
 
-class StepClock(Callback):
-    def __init__(self):
-        self.times = []
-    def __call__(self, sim):
-        self.times.append(time.perf_counter())
 
-out = {}
-for scene in sys.argv[1:]:
-    spec = run_spec([f"scene={scene}", "size=tiny", "t_end=0.01", "output.progress=log"])
-    p = plan(spec)
-    parts, body = R.build(p)
-    st, compile_s = R.make_stepper(p, parts, body)
-    with tempfile.TemporaryDirectory() as tmp:
-        sim, record = R.simulation(spec, p, st, parts, Path(tmp), R.provenance(spec, p, parts),
-                                   compile_s)
-        clock = StepClock()
-        sim.callbacks.insert(0, clock)  # first: each gap is one whole step with its callbacks
-        sim.run()
-    out[scene] = {"gaps": np.diff(clock.times).tolist(), "compile_s": compile_s,
-                  "warm_up_s": sim.warm_up_time, "status": sim.status}
-print(json.dumps(out))
+def signatures():
+    # every compiled (or cache-loaded) signature of every sphflow kernel in this process
+    found = {}
+    for name, mod in list(sys.modules.items()):
+        if name.startswith("sphflow"):
+            for obj in vars(mod).values():
+                if isinstance(obj, Dispatcher):
+                    found[obj.py_func.__module__ + "." + obj.__name__] = len(obj.overloads)
+    return found
+
+
+class Signatures(Callback):
+    # first in the loop's list: its first call comes before every other callback's at t = 0,
+    # its finalize after the last step's callbacks and before any other finalize
+    def __init__(self):
+        self.start = None
+    def __call__(self, sim):
+        if self.start is None:
+            self.start = signatures()
+    def finalize(self, sim):
+        self.end = signatures()
+
+
+spec = run_spec([*sys.argv[1:], "size=tiny", "t_end=0.004", "output.dt=0.002",
+                 "output.surface_dt=0.001", "output.progress=log"])
+p = plan(spec)
+parts, body = R.build(p)
+st, compile_s = R.make_stepper(p, parts, body)
+with tempfile.TemporaryDirectory() as tmp:
+    sim, record = R.simulation(spec, p, st, parts, Path(tmp), R.provenance(spec, p, parts),
+                               compile_s)
+    sig = Signatures()
+    sim.callbacks.insert(0, sig)
+    sim.run()
+new = {k: sig.end[k] - sig.start.get(k, 0) for k in sig.end if sig.end[k] != sig.start.get(k, 0)}
+print(json.dumps({"status": sim.status, "steps": sim.clock.step, "before": sum(sig.start.values()),
+                  "new_in_loop": new}))
 """
 
 
-@pytest.mark.slow
-def test_with_a_cold_cache_the_first_steps_cost_what_later_ones_do(tmp_path):
-    """Every kernel the loop calls is compiled before the clock starts (the stepper's by
-    compile_core, the callbacks' and the scenes' by their warm-up), so wall_time_s holds no
-    compilation: with an empty Numba cache the first three steps each take at most ten times
-    the median step (compiling one kernel takes a second or so here)."""
+@pytest.mark.parametrize("overrides", [
+    ("scene=wedge",), ("scene=dam_break",), ("scene=hydrostatic",),
+    ("scene=wedge_forced", "solver.parallel=gather"),
+    ("scene=dam_break_buchner", "solver.parallel=blocks", "solver.shifting=1"),
+    ("scene=wedge", "scene.dof=planar", "solver.tensile=0.2", "solver.kernel=cubic")],
+    ids=lambda o: " ".join(o))
+def test_no_kernel_gains_a_signature_inside_the_time_loop(overrides):
+    """Everything the loop calls is compiled (or loaded from Numba's cache) before its clock
+    starts: by compile_core, the callbacks' and the scenes' warm-up. Counted, not timed: in a
+    fresh process (so nothing another test compiled is there already), the signatures of
+    every sphflow kernel at the loop's first callback and after its last step are the
+    same."""
     import json
     import os
     import subprocess
     import sys
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
-    done = subprocess.run([sys.executable, "-c", _COLD_CACHE, "wedge", "hydrostatic",
-                           "dam_break"], env=env, capture_output=True, text=True, timeout=900,
-                          cwd=root)
+    done = subprocess.run([sys.executable, "-c", _SIGNATURES, *overrides], capture_output=True,
+                          text=True, timeout=900, cwd=root)
     assert done.returncode == 0, done.stderr[-3000:]
     result = json.loads(done.stdout.strip().splitlines()[-1])
-    assert result["wedge"]["compile_s"] > 3.0  # the cache really was cold
-    for scene, r in result.items():
-        gaps = np.array(r["gaps"])
-        assert r["status"] == "completed" and gaps.size > 20, scene
-        median = np.median(gaps[3:])
-        assert gaps[:3].max() < 10 * median + 0.02, (scene, gaps[:5], median)
+    assert result["status"] == "completed" and result["steps"] > 5
+    assert result["before"] > 10  # the core was there before the loop
+    assert result["new_in_loop"] == {}
+
+
+def test_a_run_leaves_numbas_thread_count_as_it_found_it(tmp_path):
+    import numba
+
+    before = numba.get_num_threads()
+    spec = run_spec(["scene=hydrostatic", "size=tiny", "t_end=0.002", "threads=1",
+                     "output.progress=off"])
+    assert run(spec, tmp_path).status == "completed"
+    with xr.open_dataset(tmp_path / "series.nc") as s:
+        assert s.attrs["threads"] == 1  # it did run on one
+    assert numba.get_num_threads() == before

@@ -166,14 +166,14 @@ def test_output_callbacks_are_kept_out_of_the_loop_time():
 
 
 def test_a_signal_stops_the_loop_at_the_end_of_the_step():
-    import os
     import signal
 
     events = []
 
     def term(sim):
-        if sim.clock.step == 3:
-            os.kill(os.getpid(), signal.SIGTERM)  # the handler only notes it
+        if sim.clock.step == 3:  # SIGTERM as the OS delivers it, to the handler the loop
+            # installed (a real signal would end pytest itself if that handler were missing)
+            signal.getsignal(signal.SIGTERM)(signal.SIGTERM, None)
 
     sim = _sim(1.0, Log("a", events, on_call=term), Log("b", events))
     assert sim.run() == "interrupted"

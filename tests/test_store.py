@@ -109,14 +109,22 @@ def test_a_write_that_does_not_fit_is_refused_and_the_files_stay_readable(tmp_pa
         assert s.sizes["t"] == 1
 
 
-def test_room_is_the_free_disk_space_without_a_file_size_limit(tmp_path):
+def test_room_is_the_free_disk_space_or_the_file_size_limit_if_less(tmp_path, monkeypatch):
     import resource
     import shutil
 
+    free = shutil.disk_usage(tmp_path).free
+    limits = {}
+    monkeypatch.setattr(resource, "getrlimit", lambda which: limits[which])
+    limits[resource.RLIMIT_FSIZE] = (resource.RLIM_INFINITY, resource.RLIM_INFINITY)
     left, why = store.room(tmp_path / "x.nc")
-    if resource.getrlimit(resource.RLIMIT_FSIZE)[0] == resource.RLIM_INFINITY:
-        assert why == "disk full"
-        assert abs(left - shutil.disk_usage(tmp_path).free) < 100e6
+    assert why == "disk full" and abs(left - free) < 100e6
+    (tmp_path / "x.nc").write_bytes(b"0" * 1000)
+    limits[resource.RLIMIT_FSIZE] = (5000, resource.RLIM_INFINITY)
+    assert store.room(tmp_path / "x.nc") == (4000, "file-size limit, ulimit -f")
+    limits[resource.RLIMIT_FSIZE] = (int(2 * free), resource.RLIM_INFINITY)  # more than free
+    left, why = store.room(tmp_path / "x.nc")
+    assert why == "disk full" and abs(left - free) < 100e6
 
 
 def test_single_precision_and_compression_shrink_particles_nc_and_keep_the_values(tmp_path):

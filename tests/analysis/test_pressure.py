@@ -1,5 +1,7 @@
 import csv
 import math
+import shutil
+from pathlib import Path
 
 import netCDF4
 import numpy as np
@@ -21,6 +23,7 @@ def wedge_run(tmp_path_factory):
 
 
 def test_jets_are_the_fluid_above_the_calm_surface_beyond_the_chines(wedge_run, tmp_path):
+    wedge_run = Path(shutil.copytree(wedge_run, tmp_path / "run"))  # edited below: a copy
     with xr.open_dataset(wedge_run / "series.nc") as s:
         a = s.attrs
         keel = float(s.body_z.values[-1]) + a["water_depth"]
@@ -137,13 +140,14 @@ def test_the_runs_of_an_ensemble_share_everything_but_the_drop_height():
 
 
 @pytest.mark.slow
-def test_the_pressure_command_writes_the_ensemble_of_runs_that_differ_in_drop_height(tmp_path):
-    runs = []
-    for drop in (0.0, 0.005):
-        (out := tmp_path / f"drop{drop}").mkdir()
-        runs.append(completed_run(out, "scene=wedge_forced", "scene.deadrise=30",
-                                  "scene.gravity=false", "size=25000", "t_end=0.026",
-                                  f"scene.drop_height={drop}"))
+@pytest.mark.xdist_group("forced_entry_30")
+def test_the_pressure_command_writes_the_ensemble_of_runs_that_differ_in_drop_height(
+        forced_entry_30, tmp_path):
+    runs = [Path(shutil.copytree(forced_entry_30, tmp_path / "drop0.0"))]  # written to below
+    (out := tmp_path / "drop0.005").mkdir()
+    runs.append(completed_run(out, "scene=wedge_forced", "scene.deadrise=30",
+                              "scene.gravity=false", "size=25000", "t_end=0.026",
+                              "scene.drop_height=0.005"))
     assert analyze_main(["pressure", *map(str, runs)]) == 0
     rows = list(csv.DictReader(open(runs[0] / "pressure_ensemble.csv")))
     assert len(rows) == 1 and int(rows[0]["n_runs"]) == 2

@@ -2,7 +2,6 @@
 
 import csv
 import math
-import os
 import subprocess
 import sys
 from pathlib import Path
@@ -16,14 +15,12 @@ pytestmark = pytest.mark.slow  # a whole sweep, its analyses and notebooks
 ROOT = Path(__file__).resolve().parents[2]
 
 
-@pytest.fixture(scope="module")
-def smoke(tmp_path_factory):
-    cwd = tmp_path_factory.mktemp("smoke")
-    res = subprocess.run([sys.executable, "-m", "sphflow.cli", "-m", "threads=1,2",
-                          "size=tiny,3000", "t_end=0.004", "hydra.sweep.dir=sweep"],
-                         cwd=cwd, capture_output=True, text=True, timeout=900)
-    assert res.returncode == 0, res.stderr
-    return cwd / "sweep"
+@pytest.fixture
+def smoke(smoke_sweep):
+    return smoke_sweep
+
+
+pytestmark = pytest.mark.xdist_group("smoke_sweep")
 
 
 def test_speedup_analysis_writes_figure_and_finite_table(smoke):
@@ -41,10 +38,11 @@ def test_speedup_analysis_writes_figure_and_finite_table(smoke):
 def test_velocity_and_report_analysis(smoke):
     for kind, out in (("velocity", "velocity.png"), ("report", "runs.md"),
                       ("spacing", "spacing.md")):
+        (smoke / out).unlink(missing_ok=True)  # the command must write it itself
         res = subprocess.run([sys.executable, "-m", "sphflow.analysis", kind, str(smoke)],
                              capture_output=True, text=True, timeout=300)
         assert res.returncode == 0, res.stderr
-        assert (smoke / out).is_file()
+        assert (smoke / out).stat().st_size > 0
 
 
 @pytest.mark.parametrize("name, outputs", [
@@ -56,10 +54,11 @@ def test_notebooks_run_on_the_smoke_sweep(smoke, name, outputs, monkeypatch):
     monkeypatch.setenv("SPHFLOW_SWEEP", str(smoke))
     monkeypatch.setenv("SPHFLOW_ERROR", "error_velocity_theory")
     path = ROOT / "analysis" / f"{name}.ipynb"
+    for out in outputs:  # the notebook must write them itself
+        (smoke / out).unlink(missing_ok=True)
     nb = nbformat.read(path, as_version=4)
     assert all(not c.get("outputs") for c in nb.cells if c.cell_type == "code")  # stored clean
     NotebookClient(nb, timeout=600, kernel_name="python3",
                    resources={"metadata": {"path": str(path.parent)}}).execute()
     for out in outputs:
-        assert (smoke / out).is_file(), out
-    assert os.environ["SPHFLOW_SWEEP"] == str(smoke)
+        assert (smoke / out).stat().st_size > 10_000, out  # a figure, not an empty file

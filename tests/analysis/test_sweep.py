@@ -8,22 +8,18 @@ from sphflow.analysis import failed_jobs, open_sweep
 
 
 @pytest.fixture(scope="module")
-def sweep(tmp_path_factory):
-    """A tiny threads x size sweep in which one job has a bad value (t_end=-1)."""
+def bad_sweep(tmp_path_factory):
+    """A sweep of the tank in which one job has a bad value (t_end=-1)."""
     root = tmp_path_factory.mktemp("sweep")
-    cmd = [sys.executable, "-m", "sphflow.cli", "-m", "scene=hydrostatic", "threads=1,2",
-           "size=tiny,3000", "t_end=0.005", "hydra.sweep.dir=s"]
-    res = subprocess.run(cmd, cwd=root, capture_output=True, text=True, timeout=600)
-    assert res.returncode == 0, res.stderr
     bad = [sys.executable, "-m", "sphflow.cli", "-m", "scene=hydrostatic", "size=tiny",
            "t_end=0.005,-1", "hydra.sweep.dir=bad"]
     res_bad = subprocess.run(bad, cwd=root, capture_output=True, text=True, timeout=600)
     return root, res_bad
 
 
-def test_open_sweep_has_one_row_per_job_with_the_swept_keys(sweep):
-    root, _ = sweep
-    table = open_sweep(root / "s")
+@pytest.mark.xdist_group("smoke_sweep")
+def test_open_sweep_has_one_row_per_job_with_the_swept_keys(smoke_sweep):
+    table = open_sweep(smoke_sweep)
     assert len(table) == 4
     assert sorted(table["threads"].unique()) == [1, 2]
     assert set(table["size"].astype(str)) == {"tiny", "3000"}
@@ -31,8 +27,8 @@ def test_open_sweep_has_one_row_per_job_with_the_swept_keys(sweep):
     assert np.isfinite(table["wall_time_s"]).all()
 
 
-def test_a_bad_job_fails_alone_and_is_reported(sweep):
-    root, res = sweep
+def test_a_bad_job_fails_alone_and_is_reported(bad_sweep):
+    root, res = bad_sweep
     table = open_sweep(root / "bad")
     assert len(table) == 2
     ok = table[table["status"] == "completed"]

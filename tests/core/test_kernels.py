@@ -52,15 +52,28 @@ def test_gradient_factor_matches_derivative_and_is_negative(kernel):
 
 
 @pytest.mark.parametrize("kernel", KERNEL_IDS)
-def test_gradient_is_antisymmetric_in_the_pair(kernel):
+def test_gradient_is_the_derivative_in_either_particle_and_antisymmetric(kernel):
+    """grad_i W_ij = f(r_ij) (x_i - x_j) is the gradient of W(|x_i - x_j|) in x_i, taken here
+    by central differences of the kernel value itself, and minus its gradient in x_j."""
     rng = np.random.default_rng(1)
     h = 0.05
+    eps = 1e-7
     for _ in range(20):
         xi, xj = rng.uniform(-0.05, 0.05, 2), rng.uniform(-0.05, 0.05, 2)
-        r = np.linalg.norm(xi - xj)
-        gi = _f(kernel, r, 1 / h) * (xi - xj)
-        gj = _f(kernel, r, 1 / h) * (xj - xi)
-        np.testing.assert_array_equal(gi, -gj)
+        if np.linalg.norm(xi - xj) > 1.9 * h:
+            continue
+        grad_i = _f(kernel, np.linalg.norm(xi - xj), 1 / h) * (xi - xj)
+        grad_j = _f(kernel, np.linalg.norm(xj - xi), 1 / h) * (xj - xi)
+        for axis in range(2):
+            step = np.zeros(2)
+            step[axis] = eps
+            d_i = (_w(kernel, np.linalg.norm(xi + step - xj), 1 / h) -
+                   _w(kernel, np.linalg.norm(xi - step - xj), 1 / h)) / (2 * eps)
+            d_j = (_w(kernel, np.linalg.norm(xi - xj - step), 1 / h) -
+                   _w(kernel, np.linalg.norm(xi - xj + step), 1 / h)) / (2 * eps)
+            assert grad_i[axis] == pytest.approx(d_i, rel=1e-4, abs=1e-3)
+            assert grad_j[axis] == pytest.approx(d_j, rel=1e-4, abs=1e-3)
+        np.testing.assert_array_equal(grad_i, -grad_j)
 
 
 @pytest.mark.parametrize("kernel", KERNEL_IDS)

@@ -1,20 +1,16 @@
 import pytest
-
-from sphflow.run import run
+import xarray as xr
 
 
 @pytest.mark.slow
-def test_settled_tank_pressure_is_hydrostatic(spec_for, tmp_path):
+@pytest.mark.xdist_group("hydrostatic_tank")
+def test_settled_tank_pressure_is_hydrostatic(hydrostatic_tank):
     """Seed-scale check of issue 2: after settling, the RMS pressure error in the lower half of
-    the water is under 2% of rho0 g H (default solver, size tiny)."""
-    spec = spec_for("scene=hydrostatic", "size=tiny", "output.progress=off")
-    outcome = run(spec, tmp_path)
-    assert outcome.status == "completed"
-    import xarray as xr
-
-    with xr.open_dataset(tmp_path / "particles.nc") as ds:
+    the water is under 2% of rho0 g H (default solver, size tiny; the run has wall gauges,
+    which read the fluid and change nothing)."""
+    with xr.open_dataset(hydrostatic_tank / "particles.nc") as ds:
         assert ds.attrs["error_pressure_rms"] < 0.02
-    with xr.open_dataset(tmp_path / "series.nc") as s:
+    with xr.open_dataset(hydrostatic_tank / "series.nc") as s:
         # after settling (second half of the run) the mean pressure of the row next to the
         # bottom wall is within 4% of rho0 g (H - dx/2) (measured: 2.6% high at size tiny)
         late = s.t >= 0.5 * float(s.t[-1])

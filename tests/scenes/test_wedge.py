@@ -99,10 +99,15 @@ def test_wedge_results_are_bitwise_identical_for_one_and_two_threads(tmp_path):
         np.testing.assert_array_equal(a, b)
 
 
+# every deadrise at the small sizes; at 100,000 particles the two where the keel's notch once
+# let fluid in (issue 16)
+FIRST_CONTACT = [(size, deadrise) for size in ("tiny", "small") for deadrise in
+                 (5, 10, 20, 30, 45, 60)] + [("100000", 30), ("100000", 45)]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("motion", ["wedge", "wedge_forced"])
-@pytest.mark.parametrize("size", ["tiny", "small", "100000"])
-@pytest.mark.parametrize("deadrise", [5, 10, 20, 30, 45, 60])
+@pytest.mark.parametrize("size, deadrise", FIRST_CONTACT)
 def test_first_contact_keeps_the_fluid_out_of_the_wedge_at_every_deadrise(tmp_path, motion,
                                                                           size, deadrise):
     """Through the first contact (2 ms) no guard trips, and no fluid particle gets deeper into
@@ -163,11 +168,10 @@ def test_the_similarity_profiles_average_the_two_sides_in_similarity_variables()
 
 
 @pytest.mark.slow
-def test_a_forced_entry_reports_its_pressure_peak_and_force_in_similarity_variables(tmp_path):
-    spec = run_spec(["scene=wedge_forced", "scene.deadrise=30", "scene.gravity=false",
-                     "size=25000", "output.progress=off"])
-    assert run(spec, tmp_path).status == "completed"
-    with xr.open_dataset(tmp_path / "series.nc") as s:
+@pytest.mark.xdist_group("forced_entry_30")
+def test_a_forced_entry_reports_its_pressure_peak_and_force_in_similarity_variables(
+        forced_entry_30):
+    with xr.open_dataset(forced_entry_30 / "series.nc") as s:
         a = s.attrs
     assert a["cp_max_reference"] == 6.927 and a["eta_max_reference"] == 0.4243
     assert 0.5 < a["cp_max"] / 6.927 < 2.0 and 0.0 < a["eta_max"] < 1.0
