@@ -10,10 +10,18 @@ pass (``numba:run_pass``; LLVM's optimisation of the parallel gufuncs runs in th
 lowering pass).
 
     python analysis/compile_times.py [--scenes wedge,dam_break,wedge_forced] [--csv out.csv]
+                                     [--processes N]
 
-The run is the scene at ``size=tiny`` to ``t_end`` 2 ms (what the loop does at a larger size
-compiles nothing new). The last line gives the run's own figure (``series.nc``'s
-``compile_time_s``: the stepper and the callbacks' warm-up) beside the events' total.
+With ``--processes 1`` (the default) every kernel compiles in the run's own process, so the
+table is whole; with more (``SPHFLOW_COMPILE_PROCESSES``, ``sphflow.precompile``) the helper
+processes' compilations are not in the table, and the last line's compile_time_s is the
+run's wall time to compile.
+
+The run is the scene at ``size=tiny`` to ``t_end`` 2 ms unless ``--set`` gives them (a larger
+size compiles nothing new, but for the sort by bands, which a run on two threads uses from
+7,500 particles: ``--set size=small --set t_end=0.04`` is the default ``sphflow``). The last
+line gives the run's own figure (``series.nc``'s ``compile_time_s``: the stepper and the
+callbacks' warm-up) beside the events' total.
 """
 
 import argparse
@@ -82,12 +90,14 @@ print(json.dumps({"compiles": compiles, "passes": passes, "status": outcome.stat
 """
 
 
-def measure(overrides, t_end="0.002"):
+def measure(overrides, t_end="0.002", processes=1):
     """The compile events of one run of ``overrides`` at size=tiny with an empty cache."""
     with tempfile.TemporaryDirectory() as cache:
-        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
-        done = subprocess.run([sys.executable, "-c", _CHILD, *overrides, "size=tiny",
-                               f"t_end={t_end}"], env=env, capture_output=True, text=True,
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, SPHFLOW_COMPILE_PROCESSES=str(processes))
+        keys = {o.split("=", 1)[0] for o in overrides}
+        defaults = [o for o in ("size=tiny", f"t_end={t_end}") if o.split("=")[0] not in keys]
+        done = subprocess.run([sys.executable, "-c", _CHILD, *overrides, *defaults], env=env,
+                              capture_output=True, text=True,
                               cwd=Path(__file__).resolve().parents[1])
     if done.returncode != 0:
         raise SystemExit(f"compile_times: the run of {overrides} failed:\n"
@@ -125,10 +135,12 @@ def main(argv=None):
                     help="an override for every run (repeatable), e.g. solver.parallel=gather")
     ap.add_argument("--passes", type=int, default=8, help="compiler passes listed per scene")
     ap.add_argument("--csv", type=Path, help="write the per-function rows here")
+    ap.add_argument("--processes", type=int, default=1,
+                    help="SPHFLOW_COMPILE_PROCESSES of the runs (default 1: the whole table)")
     args = ap.parse_args(argv)
     out_rows = []
     for scene in args.scenes.split(","):
-        r = measure([f"scene={scene}", *args.set])
+        r = measure([f"scene={scene}", *args.set], processes=args.processes)
         funcs = by_function(r["compiles"])
         total = sum(v[1] for v in funcs.values())
         print(f"\n## {scene} {' '.join(args.set)} (status {r['status']})\n")

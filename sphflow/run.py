@@ -97,11 +97,16 @@ def compile_core(params, with_body=False, band_sort=True):
 def make_stepper(plan, parts, body):
     """Compile (or load) the core for this plan and build its stepper over the particles
     ``parts`` (with the rigid ``body``, or None); returns (stepper, seconds the compilation
-    took). The parallel sort by bands is compiled only where the run's threads use it."""
+    took). The parallel sort by bands is compiled only where the run's threads use it. What
+    the cache lacks is compiled first on several cores at once (``precompile``)."""
     from .core.step import Stepper, sorts_by_bands
+    from .precompile import compile_missing_kernels
 
-    compile_s = compile_core(plan.params, with_body=body is not None,
-                             band_sort=sorts_by_bands(plan.spec.threads, parts.n))
+    band_sort = sorts_by_bands(plan.spec.threads, parts.n)
+    t0 = time.perf_counter()
+    compile_missing_kernels(plan.spec, plan.params, body is not None, band_sort)
+    compile_core(plan.params, with_body=body is not None, band_sort=band_sort)
+    compile_s = time.perf_counter() - t0
     stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
                       parts.box, plan.params, body=body, container=parts.container)
     return stepper, compile_s

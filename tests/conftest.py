@@ -3,6 +3,7 @@
 its ``xdist_group`` mark, so that under pytest-xdist (``--dist loadgroup``) they run in one
 worker and the run is made once."""
 
+import os
 import subprocess
 import sys
 
@@ -10,6 +11,10 @@ import pytest
 
 from sphflow.config import run_spec
 from tests.helpers import completed_run
+
+# the suite runs a worker per core already: each run compiles what it lacks in its own process
+# (tests/test_precompile.py sets its own), and so do the command lines the tests start
+os.environ.setdefault("SPHFLOW_COMPILE_PROCESSES", "1")
 
 TANK_GAUGES = ("[{name:L10,x:0.0,y:0.1},{name:L25,x:0.0,y:0.25},{name:R10,x:1.0,y:0.1},"
                "{name:B,x:0.5,y:0.0,size:0.1}]")

@@ -239,7 +239,7 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue
-        # derived inside the parallel loop (a few flops a particle, hoisted by LLVM): Numba's
+        # derived inside the parallel loop (a few loop-invariant flops a particle): Numba's
         # parfor lowering cannot carry into its gufunc a named tuple that a call returned
         lc = pair_loop(c)
         supp2 = lc.supp2

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import cells, integrate, probe, rates, shifting, strips
+from . import cells, integrate, probe, rates, rehearsal, shifting, strips
 from .eos import tait_b
 from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
                      X0, Y, Y0)
@@ -41,7 +41,9 @@ def specialise(dispatcher, args, literals):
 
     Calling the entry point skips Numba's dispatch, which for ``numba.literally`` arguments
     would otherwise retry a compilation on every call. The literals are found by name in the
-    kernel's signature, so a change of that signature cannot silently shift them."""
+    kernel's signature, so a change of that signature cannot silently shift them. Inside a
+    ``rehearsal`` it compiles nothing: the entry is loaded from the cache or is the kernel's
+    plain-Python twin."""
     names = list(inspect.signature(dispatcher.py_func).parameters)
     if len(args) != len(names) or not set(literals) <= set(names):
         raise TypeError(f"{dispatcher.__name__}{tuple(names)} cannot take {len(args)} "
@@ -51,6 +53,8 @@ def specialise(dispatcher, args, literals):
         k = names.index(name)
         types[k] = numba.types.literal(args[k])
     sig = tuple(types)
+    if rehearsal.current() is not None and rehearsal.ours(dispatcher):  # compiles nothing
+        return rehearsal.current().entry(dispatcher, sig)
     dispatcher.compile(sig)
     return dispatcher.overloads[sig].entry_point
 
