@@ -45,7 +45,7 @@ def slots_hold_the_body(ik, slots):
     return True
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def rigid_acceleration(ax, ay, alpha, w2, rx, ry):
     """The acceleration of a rigid body's point at (rx, ry) from its centre of mass, which
     accelerates with (ax, ay), the body turning with angular acceleration alpha and the
@@ -120,8 +120,8 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, ou
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
+    lc = pair_loop(c)
     for b in nb.prange(slots.size):
-        lc = pair_loop(c)  # in the loop: see rates.fluid_rates
         i = slots[b]
         xi = x[i]
         yi = y[i]

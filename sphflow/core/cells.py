@@ -62,7 +62,7 @@ class Grid(namedtuple("Grid", "nx ny x0 y0 size inv_size reach")):
         return self.nx * self.ny
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def cell_of(x, y, grid):
     """Cell (cx, cy) of a point, clamped into the grid."""
     cx = min(max(int((x - grid.x0) * grid.inv_size), 0), grid.nx - 1)
@@ -70,14 +70,14 @@ def cell_of(x, y, grid):
     return cx, cy
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def stencil_rows(cy, grid):
     """The rows ry0:ry1 of the stencil of a point in row cy: cy - reach .. cy + reach, within
     the grid."""
     return max(cy - grid.reach, 0), min(cy + grid.reach + 1, grid.ny)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def row_span(cell_start, grid, ry, cx):
     """Sorted-index range [j0, j1) of the cells cx - reach .. cx + reach of row ry (one
     contiguous range of memory); loop ry over ``stencil_rows`` for the whole stencil."""

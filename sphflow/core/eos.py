@@ -10,7 +10,7 @@ def tait_b(rho0, c0):
     return rho0 * c0 * c0 / GAMMA
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def pressure(rho, rho0, b):
     """Tait pressure; gamma = 7 as an integer power (three multiplications)."""
     s = rho / rho0
@@ -19,7 +19,7 @@ def pressure(rho, rho0, b):
     return b * (s4 * s2 * s - 1.0)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def density(p, rho0, b):
     """Inverse of ``pressure``: the density that gives pressure p."""
     return rho0 * (p / b + 1.0) ** (1.0 / GAMMA)

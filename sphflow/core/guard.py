@@ -69,7 +69,7 @@ def scan(f, w, ik, rho_lo, rho_hi, max_move, xlo, xhi, ylo, counts, worst, badne
     return pm
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def _depth_in_wedge(px, py, xk, yk, c, s, tanb, height):
     """Depth of a point inside a wedge (keel (xk, yk), heel with cosine c and sine s, deadrise
     tan(beta) = tanb, chine height ``height`` above the keel); negative outside."""

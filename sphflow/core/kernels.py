@@ -21,7 +21,7 @@ _W_NORM = 7.0 / (4.0 * math.pi)  # Wendland C2, 2D (Wendland 1995; Dehnen & Aly 
 _C_NORM = 10.0 / (7.0 * math.pi)  # cubic B-spline, 2D (Monaghan & Lattanzio 1985)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def wendland_w(r, inv_h):
     q = r * inv_h
     if q >= 2.0:
@@ -31,7 +31,7 @@ def wendland_w(r, inv_h):
     return _W_NORM * inv_h * inv_h * t2 * t2 * (2.0 * q + 1.0)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def wendland_f(r, inv_h):
     # dW/dq = -5 q (1 - q/2)^3 * norm  ->  (dW/dr)/r = -5 norm (1 - q/2)^3 / h^4 * h^2 ...
     q = r * inv_h
@@ -42,7 +42,7 @@ def wendland_f(r, inv_h):
     return -5.0 * _W_NORM * inv_h2 * inv_h2 * t * t * t
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def cubic_w(r, inv_h):
     q = r * inv_h
     s = _C_NORM * inv_h * inv_h
@@ -54,7 +54,7 @@ def cubic_w(r, inv_h):
     return 0.0
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def cubic_f(r, inv_h):
     q = r * inv_h
     s = _C_NORM * inv_h * inv_h * inv_h * inv_h  # norm / h^2, times 1/h^2 from d/dr and 1/r
@@ -66,7 +66,7 @@ def cubic_f(r, inv_h):
     return 0.0
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def kernel_w(kernel, r, inv_h):
     """Kernel value for the literal kernel id ``kernel``."""
     if kernel == WENDLAND:
@@ -74,7 +74,7 @@ def kernel_w(kernel, r, inv_h):
     return cubic_w(r, inv_h)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def kernel_f(kernel, r, inv_h):
     """Gradient factor (dW/dr)/r for the literal kernel id ``kernel``."""
     if kernel == WENDLAND:

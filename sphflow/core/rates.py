@@ -69,7 +69,7 @@ PairLoop.__doc__ = """The derived constants of every pair loop (``pair_loop``)."
 WALLS_AS_FLUID, WALLS_OWN_ALPHA, WALLS_SLIP = 0, 1, 2
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def pair_terms(kernel, tensile, walls, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj, tri, trj, wall,
                xw, yw, lc):
     """The shared terms of one pair within the support: the gradient factor f_ij, v_ij . x_ij,
@@ -106,7 +106,7 @@ def pair_terms(kernel, tensile, walls, r2, dx, dy, du, dv, pri, prj, rhoi, rhoj,
     return fij, vdotr, coef, mu
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def normal_approach(xw, yw, dx, dy, du, dv, lc):
     """(v_ij . n)(x_ij . n) for a pair with the tank wall particle at (xw, yw), n the unit
     normal of the wall there: from the particle to the nearest point of the tank's inside
@@ -120,7 +120,7 @@ def normal_approach(xw, yw, dx, dy, du, dv, lc):
     return (du * nx + dv * ny) * (dx * nx + dy * ny) / n2
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def concentration_weight(kernel, r2, fij, lc):
     """The shifting's pair factors: (f_ij [1 + R (W_ij / W(dx))^4], f_ij r^2), whose products
     with V_j (x_i - x_j) and -V_j sum the concentration gradient and div r
@@ -130,7 +130,7 @@ def concentration_weight(kernel, r2, fij, lc):
     return fij * (1.0 + R_CLUMP * ratio * ratio), fij * r2
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def pair_loop(c):
     """``PairLoop`` of the ``Constants`` c: h, 1/h, the squared support, the eta^2 = 0.01 h^2
     of mu_ij, the viscosity factor alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) /
@@ -161,14 +161,17 @@ def fluid_pressure(f, w, ik, c):
             w[TR, i] = 0.0
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, yi, bx, by,
                           volume):
     """The sums of the Adami et al. (2012) extrapolation to the point (xi, yi) from the fluid
     within the support: (sum_f W', sum_f [p_f + rho_f b . (x - x_f)] W'), with b the body
-    force per mass there and W' = W, or W m_f / rho_f with ``volume`` (a constant). It reads
-    the arrays element by element: a row view made here would cost two atomic reference
-    counts at every call (see ``core``)."""
+    force per mass there and W' = W, or W m_f / rho_f with ``volume`` (a constant)."""
+    x = f[X]
+    y = f[Y]
+    rho = f[RHO]
+    kind = ik[KIND]
+    p = w[P]
     cx, cy = cell_of(xi, yi, grid)
     sw = 0.0
     sp = 0.0
@@ -176,18 +179,18 @@ def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, 
     for ry in range(ry0, ry1):
         j0, j1 = row_span(cell_start, grid, ry, cx)
         for j in range(j0, j1):
-            if ik[KIND, j] != FLUID:
+            if kind[j] != FLUID:
                 continue
-            dx = xi - f[X, j]
-            dy = yi - f[Y, j]
+            dx = xi - x[j]
+            dy = yi - y[j]
             r2 = dx * dx + dy * dy
             if r2 >= supp2:
                 continue
             wij = kernel_w(kernel, math.sqrt(r2), inv_h)
             if volume:
-                wij *= f[M, j] / f[RHO, j]
+                wij *= f[M, j] / rho[j]
             sw += wij
-            sp += (w[P, j] + f[RHO, j] * (bx * dx + by * dy)) * wij
+            sp += (p[j] + rho[j] * (bx * dx + by * dy)) * wij
     return sw, sp
 
 
@@ -236,13 +239,11 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
     kind = ik[KIND]
     pr = w[PR]
     tr = w[TR]
+    lc = pair_loop(c)
+    supp2 = lc.supp2
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue
-        # derived inside the parallel loop (a few loop-invariant flops a particle): Numba's
-        # parfor lowering cannot carry into its gufunc a named tuple that a call returned
-        lc = pair_loop(c)
-        supp2 = lc.supp2
         xi = x[i]
         yi = y[i]
         ui = u[i]
@@ -301,7 +302,7 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
         w[VMAX_MU, i] = mumax
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def fold_limits(vmax, amax, mmax, u, v, ax, ay, rho, mu):
     """One fluid particle folded into the running squared speed, squared acceleration and
     viscous |mu| maxima of the time-step limits; non-finite values are skipped (the stability
@@ -313,7 +314,7 @@ def fold_limits(vmax, amax, mmax, u, v, ax, ay, rho, mu):
     return max(vmax, s2), max(amax, a2), max(mmax, mu)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def reduce_limits(scratch):
     """(vmax, amax, mumax) from the per-chunk maxima in ``scratch`` (3, NCHUNK), in chunk order
     (a loop, not ``ndarray.max``, whose overload compiles for a second)."""

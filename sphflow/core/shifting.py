@@ -89,14 +89,16 @@ def shift_vectors(f, ik, cell_start, grid, c, kernel, scale, speed_floor, hold_w
         work[4, i] = sy
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def surface_normal(f, ik, cell_start, grid, kernel, inv_h, supp2, work, i):
     """The outward unit normal of the free surface at fluid particle i: against the
     kernel-weighted sum of its fluid neighbours' concentration gradients (``work[0:2]``);
-    (0, 0) where that sum vanishes. (Element by element, no row views: see
-    ``rates.extrapolated_pressure``.)"""
-    xi = f[X, i]
-    yi = f[Y, i]
+    (0, 0) where that sum vanishes."""
+    x = f[X]
+    y = f[Y]
+    kind = ik[KIND]
+    xi = x[i]
+    yi = y[i]
     cx, cy = cell_of(xi, yi, grid)
     gx = 0.0
     gy = 0.0
@@ -104,10 +106,10 @@ def surface_normal(f, ik, cell_start, grid, kernel, inv_h, supp2, work, i):
     for ry in range(ry0, ry1):
         j0, j1 = row_span(cell_start, grid, ry, cx)
         for j in range(j0, j1):
-            if ik[KIND, j] != FLUID:
+            if kind[j] != FLUID:
                 continue
-            dx = xi - f[X, j]
-            dy = yi - f[Y, j]
+            dx = xi - x[j]
+            dy = yi - y[j]
             r2 = dx * dx + dy * dy
             if r2 >= supp2:
                 continue

@@ -74,7 +74,7 @@ def strip_orders(ncy, rows):
     return out
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def _block_span(b, ncx, ncy, rows, cols):
     """Cell rows cy0:cy1 and columns cx0:cx1 of the block with flat index b."""
     nbx = (ncx + cols - 1) // cols
@@ -304,7 +304,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
                             kernel, use_delta, tensile, walls, shifting, conc)
 
 
-@nb.njit(forceinline=True, cache=True)
+@nb.njit(inline="always", cache=True)
 def _pairs_of(x, y, kind, i, j0, j1, supp2):
     count = 0
     for j in range(j0, j1):
