@@ -56,18 +56,23 @@ print(json.dumps({"status": out.status, **data}))
 
 @pytest.mark.slow
 def test_a_cold_run_compiled_on_two_processes_gives_the_serial_compilations_results(tmp_path):
-    """With empty caches, the run whose missing kernels two processes compiled and the run
-    compiled serially write the same particles, bit for bit."""
-    results, logs = {}, {}
-    for procs in ("1", "2"):
-        env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / f"cache{procs}"),
-                   **{precompile.ENV: procs})
-        done = subprocess.run([sys.executable, "-c", _RUN, "scene=hydrostatic", "size=tiny",
-                               "t_end=0.01", "output.dt=0.005"], env=env, cwd=ROOT,
-                              capture_output=True, text=True, timeout=900)
-        assert done.returncode == 0, done.stderr[-3000:]
-        results[procs] = json.loads(done.stdout.strip().splitlines()[-1])
-        logs[procs] = done.stderr
-    assert results["1"]["status"] == "completed"
-    assert results["1"] == results["2"]
-    assert "kernels on 2 processes" in logs["2"] and "processes" not in logs["1"]
+    """With an empty cache, a run whose missing kernels two processes compiled writes the same
+    particles, bit for bit, as the same run here (its kernels compiled serially, as the suite
+    compiles them)."""
+    import netCDF4
+    import numpy as np
+
+    from sphflow.config import run_spec
+    from sphflow.run import run
+
+    args = ["scene=hydrostatic", "size=tiny", "t_end=0.01", "output.dt=0.005"]
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"), **{precompile.ENV: "2"})
+    done = subprocess.run([sys.executable, "-c", _RUN, *args], env=env, cwd=ROOT,
+                          capture_output=True, text=True, timeout=900)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "kernels on 2 processes" in done.stderr  # it was cold, and shared out
+    cold = json.loads(done.stdout.strip().splitlines()[-1])
+    assert run(run_spec([*args, "output.progress=off"]), tmp_path).status == "completed"
+    with netCDF4.Dataset(tmp_path / "particles.nc") as ds:
+        here = {v: np.asarray(ds[v][:]).tobytes().hex() for v in ("x", "y", "p")}
+    assert cold == {"status": "completed", **here}

@@ -99,7 +99,7 @@ print(json.dumps({"status": sim.status, "steps": sim.clock.step, "before": sum(s
 
 
 @pytest.mark.parametrize("overrides", [
-    ("scene=wedge",), ("scene=dam_break",), ("scene=hydrostatic",),
+    ("scene=wedge",), ("scene=dam_break",),
     ("scene=wedge_forced", "solver.parallel=gather"),
     ("scene=dam_break_buchner", "solver.parallel=blocks", "solver.shifting=1"),
     ("scene=wedge", "scene.dof=planar", "solver.tensile=0.2", "solver.kernel=cubic")],

@@ -104,10 +104,11 @@ def side_points(s, side, cos_b, sin_b, xk, yk, theta, xc, yc, axc, ayc, alpha, o
     return out
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, out):
     """Fluid force on every body particle (at the sorted indices ``slots``) into out[0, b] (x)
-    and out[1, b] (y), b its place in ``slots``."""
+    and out[1, b] (y), b its place in ``slots``. Serial: the body has a few hundred to a few
+    thousand particles, and a parallel loop here compiled for 2-3 s more."""
     kernel = nb.literally(kernel)
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
@@ -121,7 +122,7 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, ou
     pr = w[PR]
     tr = w[TR]
     lc = pair_loop(c)
-    for b in nb.prange(slots.size):
+    for b in range(slots.size):
         i = slots[b]
         xi = x[i]
         yi = y[i]

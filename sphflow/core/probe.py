@@ -19,14 +19,15 @@ from .kernels import SUPPORT
 from .rates import extrapolated_pressure
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def probe_pressure(f, w, ik, cell_start, grid, c, kernel, px, py, pax, pay, out):
     """``out[k]``: the interpolated pressure at point (px[k], py[k]) of a wall whose
-    acceleration there is (pax[k], pay[k])."""
+    acceleration there is (pax[k], pay[k]). Serial: a body's surface has a few hundred
+    stations, read every surface record (a parallel loop here compiled for 1.5 s more)."""
     kernel = nb.literally(kernel)
     inv_h = 1.0 / c.h
     supp2 = (SUPPORT * c.h) ** 2
-    for k in nb.prange(px.size):
+    for k in range(px.size):
         sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px[k],
                                        py[k], c.gx - pax[k], c.gy - pay[k], True)
         out[k] = sp / sw if sw > 0.0 else math.nan
