@@ -19,6 +19,7 @@ from pathlib import Path
 from omegaconf import OmegaConf
 
 from .config import ConfigError, available_cores, conf_dir, register, validate
+from .precompile import processes as compile_processes
 from .preflight import (UsageError, check_command_line, resume_command_line,
                         size_numba_pool)
 
@@ -183,6 +184,11 @@ def main(argv=None):
     overrides, flags, multirun, info = split_argv(argv)
     size_numba_pool(overrides)
     if not info:
+        try:
+            compile_processes()  # SPHFLOW_COMPILE_PROCESSES, before anything is written
+        except ConfigError as err:
+            print(f"sphflow: error: {err}", file=sys.stderr)
+            return 2
         try:
             if not multirun and any(o.split("=", 1)[0] == "resume" for o in overrides):
                 resumed = resume_command_line(overrides)

@@ -72,6 +72,16 @@ def test_bad_input_is_one_line_naming_the_key(tmp_path, args, key):
     assert not (tmp_path / "runs").exists()
 
 
+def test_a_bad_compile_processes_variable_is_one_line_before_anything_is_written(tmp_path):
+    env = dict(os.environ, SPHFLOW_COMPILE_PROCESSES="two")
+    res = subprocess.run([sys.executable, "-m", "sphflow.cli", "size=tiny"], cwd=tmp_path,
+                         env=env, capture_output=True, text=True, timeout=120)
+    lines = res.stderr.strip().splitlines()
+    assert res.returncode == 2 and len(lines) == 1, res.stderr
+    assert lines[0].startswith("sphflow: error: SPHFLOW_COMPILE_PROCESSES='two'")
+    assert not (tmp_path / "runs").exists()
+
+
 def test_help_lists_groups_and_keys(tmp_path):
     res = sphflow("--help", cwd=tmp_path)
     assert res.returncode == 0
