@@ -84,9 +84,8 @@ def _rehearse_tiny_copy(spec, band_sort):
     from omegaconf import OmegaConf
 
     from .config import validate
-    from .core.step import Stepper
     from .preflight import plan as plan_of
-    from .run import build, compile_core, provenance, simulation
+    from .run import build, compile_core, provenance, simulation, stepper_over
     from .simulation import Callback
 
     cfg = OmegaConf.create(spec.config_yaml)
@@ -97,8 +96,7 @@ def _rehearse_tiny_copy(spec, band_sort):
     plan = plan_of(tiny)
     parts, body = build(plan)
     compile_core(plan.params, body is not None, band_sort)
-    stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                      parts.box, plan.params, body=body, container=parts.container)
+    stepper = stepper_over(plan, parts, body)
 
     class FirstStep(Callback):
         def __call__(self, sim):

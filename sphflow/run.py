@@ -99,7 +99,7 @@ def make_stepper(plan, parts, body):
     ``parts`` (with the rigid ``body``, or None); returns (stepper, seconds the compilation
     took). The parallel sort by bands is compiled only where the run's threads use it. What
     the cache lacks is compiled first on several cores at once (``precompile``)."""
-    from .core.step import Stepper, sorts_by_bands
+    from .core.step import sorts_by_bands
     from .precompile import compile_missing_kernels
 
     band_sort = sorts_by_bands(plan.spec.threads, parts.n)
@@ -107,9 +107,16 @@ def make_stepper(plan, parts, body):
     compile_missing_kernels(plan.spec, plan.params, body is not None, band_sort)
     compile_core(plan.params, with_body=body is not None, band_sort=band_sort)
     compile_s = time.perf_counter() - t0
-    stepper = Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
-                      parts.box, plan.params, body=body, container=parts.container)
-    return stepper, compile_s
+    return stepper_over(plan, parts, body), compile_s
+
+
+def stepper_over(plan, parts, body):
+    """The stepper of a plan over its particles ``parts`` and rigid ``body`` (or None), its
+    kernels compiled (or loaded) at construction if they are not in memory yet."""
+    from .core.step import Stepper
+
+    return Stepper(parts.x, parts.y, parts.u, parts.v, parts.rho, parts.m, parts.kind,
+                   parts.box, plan.params, body=body, container=parts.container)
 
 
 @contextmanager

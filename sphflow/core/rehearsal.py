@@ -25,7 +25,6 @@ class Rehearsal:
 
     def __init__(self):
         self.missing = []
-        self._seen = set()
         self._twins = {}  # dispatcher -> its plain-Python twin
         self._namespaces = {}  # module name -> the twins' globals
 
@@ -34,8 +33,7 @@ class Rehearsal:
         point, from memory or the cache, or (noted as missing) its twin."""
         if sig in dispatcher.overloads or cached(dispatcher, sig):
             return dispatcher.compile(sig)  # in memory, or loaded from the cache
-        if (dispatcher, sig) not in self._seen:
-            self._seen.add((dispatcher, sig))
+        if (dispatcher, sig) not in self.missing:  # a few dozen at most
             self.missing.append((dispatcher, sig))
         return self.twin(dispatcher)
 
