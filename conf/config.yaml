@@ -1,4 +1,5 @@
-# sphflow: the defaults of every run. Every key is documented in the README.
+# sphflow: the defaults of every run. Every key is described in the schema (sphflow/config.py),
+# from which docs/reference/configuration.md is generated.
 defaults:
   - sphflow_schema
   - scene: wedge
@@ -43,18 +44,10 @@ hydra:
       Examples: sphflow scene=hydrostatic size=tiny
                 sphflow -m threads=1,2 size=small,51800
     footer: |-
-      Top-level keys: threads, size, t_end, repeat, resume, output.dt, output.series_stride,
-      output.progress, output.checkpoint_minutes, output.surface_dt, output.precision
-      (double|single), output.compression (0-9).
-      Named sweeps: sphflow +experiment=speedup|deadrise|convergence|convergence_scale|
-        stability|remedies|cfl
-      Solver keys: solver.kernel (wendland|cubic), solver.h_dx, solver.cfl,
-      solver.cfl_speed (relative|absolute), solver.c0_factor, solver.c0, solver.alpha,
-      solver.wall_alpha, solver.wall_viscosity (full|normal|null), solver.delta,
-      solver.tensile, solver.shifting, solver.shifting_speed (local|max),
-      solver.shifting_walls (shift|hold), solver.rho0,
-      solver.parallel (strips|gather|blocks), solver.strip_factor, solver.block_width.
-      Files and their variables: README.
+      Named sweeps: sphflow +experiment=NAME (the experiment group above).
+      Validation: sphflow-validate [CASE ...] [--tier quick|full]; figures: sphflow-analyze.
+      Every key's meaning: docs/reference/configuration.md (mkdocs serve); the files and their
+      variables: docs/reference/data-contract.md.
       Hydra's own options: sphflow --hydra-help
     template: |-
       ${hydra.help.header}

@@ -58,103 +58,173 @@ def scene_names():
     return group_options("scene")
 
 
-# -- schema: types only, the values are in conf/ ----------------------------------------
+# -- schema: types only, the values are in conf/; each key's description is its doc ----------
+def key(doc):
+    """A schema field: no value here (``MISSING``: the value is in ``conf/``), and the
+    description the configuration reference prints (``config_reference``)."""
+    return field(default=MISSING, metadata={"doc": doc})
+
+
+def doc_of(schema, name):
+    """The description of the key ``name`` of the dataclass ``schema`` ("" if none)."""
+    found = {f.name: f for f in fields(schema)}.get(name)
+    return "" if found is None else found.metadata.get("doc", "")
+
+
 @dataclass
 class OutputConf:
-    dt: Optional[float] = MISSING  # s between particle snapshots; None: the scene's default
-    series_stride: int = MISSING  # steps between samples of series.nc
-    progress: str = MISSING  # auto | bar | log | off
-    checkpoint_minutes: float = MISSING  # wall-clock minutes between checkpoints; 0: none
-    surface_dt: Optional[float] = MISSING  # s between surface.nc records; None: the scene's
-    precision: str = MISSING  # particles.nc fields: double | single
-    compression: int = MISSING  # particles.nc: zlib level 0 (off) to 9
+    dt: Optional[float] = key(
+        "physical time between particle snapshots, s (also one at t = 0 and at the end); "
+        "null: the scene's `output_dt`")
+    series_stride: int = key("steps between the samples of `series.nc`")
+    progress: str = key(
+        "`auto` (a bar on a terminal, a log line every 5 s otherwise), `bar`, `log` or `off`")
+    checkpoint_minutes: float = key(
+        "wall-clock minutes between checkpoints (`checkpoint.nc`; one also at the end and on "
+        "Ctrl-C or SIGTERM); `0`: none")
+    surface_dt: Optional[float] = key(
+        "scenes with a body: physical time between the records of `surface.nc` (the pressure "
+        "along the body), s; null: the scene's `surface_dt`")
+    precision: str = key(
+        "the fields of `particles.nc`: `double` (float64) or `single` (float32: half the "
+        "bytes; `time` stays double)")
+    compression: int = key(
+        "`particles.nc` through netCDF4's zlib (with the byte shuffle) at this level, 1 to 9; "
+        "`0`: none")
 
 
 @dataclass
 class SolverConf:
-    kernel: str = MISSING  # wendland | cubic
-    h_dx: float = MISSING
-    cfl: float = MISSING
-    cfl_speed: str = MISSING  # relative (c0 + max mu_ij) | absolute (c0 + max(|v|, mu_ij))
-    c0_factor: float = MISSING  # c0 = c0_factor * the scene's reference speed
-    c0: Optional[float] = MISSING  # m/s; overrides c0_factor when set
-    alpha: float = MISSING  # Monaghan artificial viscosity
-    wall_alpha: Optional[float] = MISSING  # the same between fluid and walls/bodies; None: alpha
-    wall_viscosity: Optional[str] = MISSING  # full | normal (free slip); None: the scene's
-    delta: float = MISSING  # density diffusion (Molteni-Colagrossi, Fourtakas); 0 = off
-    rho0: float = MISSING
-    parallel: str = MISSING  # strips | gather | blocks
-    strip_factor: float = MISSING  # strips of height H > 2 s h
-    block_width: int = MISSING  # blocks: cell columns (of 2h) per block
-    tensile: float = MISSING  # artificial stress eps under negative pressure; 0 = off
-    shifting: float = MISSING  # particle shifting coefficient C; 0 = off
-    shifting_speed: str = MISSING  # local | max
-    shifting_walls: str = MISSING  # shift | hold (no shift within a wall's or body's support)
+    kernel: str = key("`wendland` (Wendland C2) or `cubic` (cubic B-spline), both of support 2h")
+    h_dx: float = key(
+        "smoothing length h over particle spacing dx, 1.0 to 2.5 (the walls' layers follow "
+        "the support)")
+    cfl: float = key(
+        "dt = cfl x min(h / (c0 + speed), sqrt(h / max acceleration)); up to 4 is allowed, "
+        "to explore the stability limit (about 1.0-1.2)")
+    cfl_speed: str = key(
+        "the speed added to c0 in the step: `relative` (the pairs' largest approach "
+        "max mu_ij, Monaghan 1992) or `absolute` (max(speed, mu_ij))")
+    c0_factor: float = key(
+        "sound speed c0 = factor x the scene's reference speed (wedges: 2 v0; tanks: the "
+        "free-fall speed over the water depth)")
+    c0: Optional[float] = key("explicit sound speed, m/s; overrides `c0_factor` when set")
+    alpha: float = key("Monaghan's artificial viscosity alpha")
+    wall_alpha: Optional[float] = key(
+        "the artificial viscosity of fluid-wall and fluid-body pairs; null: `solver.alpha`")
+    wall_viscosity: Optional[str] = key(
+        "what that viscosity acts on: `full` (all of v_ij: a friction along the walls) or "
+        "`normal` (tank walls: v_ij's part along the wall's normal, free slip; bodies keep "
+        "`full`); null: the scene's (`normal` for dam_break_buchner, else `full`)")
+    delta: float = key(
+        "density diffusion (delta-SPH, Molteni & Colagrossi 2009, hydrostatic part removed "
+        "as Fourtakas et al. 2019); `0` switches it off (the seed paper's formulation)")
+    rho0: float = key("reference density, kg/m^3")
+    parallel: str = key(
+        "`strips` (the seed paper's: strips of height H > 2sh, each pair once, strips of one "
+        "colour at a time), `gather` (each particle sums its neighbours) or `blocks` (the "
+        "strips cut into blocks, four colours: more parallel work for many threads)")
+    strip_factor: float = key("s of the strips (and blocks): floor(s) + 1 cell rows of 2h")
+    block_width: int = key("`blocks`: cell columns (of 2h) per block, 2 or more")
+    tensile: float = key(
+        "tensile correction: Monaghan's (2000) artificial stress eps x |p| / rho^2 where the "
+        "pressure is negative (0.2 is Monaghan's value); `0`: off, compiled out")
+    shifting: float = key(
+        "particle shifting that respects the free surface (Sun et al. 2017 form), its "
+        "coefficient C; `0`: off, compiled out")
+    shifting_speed: str = key(
+        "the speed in the shifting's coefficient: `local` (each particle's own, Skillen et "
+        "al. 2013) or `max` (the flow's largest, Sun et al. 2017)")
+    shifting_walls: str = key(
+        "where the shifting acts: `shift` (every fluid particle) or `hold` (a fluid particle "
+        "with a wall or body particle within its support stays put)")
 
 
 @dataclass
 class GuardConf:
-    rho_band: float = MISSING  # fluid density must stay within rho0 (1 +- rho_band)
-    max_move: float = MISSING  # no particle moves more than this many cells (2h) in one step
-    dt_floor: float = MISSING  # dt must stay above dt_floor * h / c0
-    energy_growth: float = MISSING  # total energy may not grow by more than this x max kinetic
+    rho_band: float = key("the run stops when a fluid density leaves rho0 (1 +- rho_band)")
+    max_move: float = key(
+        "the run stops when a particle moves more than this many support radii (2h) in one "
+        "step")
+    dt_floor: float = key("the run stops when dt falls below dt_floor x h / c0")
+    energy_growth: float = key(
+        "the run stops when the total energy grows above its start by more than this x the "
+        "largest kinetic energy, where nothing drives the flow")
 
 
 @dataclass
 class Config:
-    scene: Any = MISSING
+    scene: Any = key(
+        "the scene, a config group (`conf/scene/`): wedge, wedge_yettou, wedge_forced, "
+        "dam_break, dam_break_buchner or hydrostatic")
     solver: SolverConf = field(default_factory=SolverConf)
-    threads: Optional[int] = MISSING  # None: all cores
-    size: Any = MISSING  # preset name or total particle count
-    t_end: Optional[float] = MISSING  # s; None: the scene's default
-    repeat: int = MISSING  # repetition index for timing sweeps; changes nothing else
-    resume: Optional[str] = MISSING  # a run directory to continue, or "true" in a sweep
+    threads: Optional[int] = key(
+        "Numba threads for the run; null: all cores (more than the cores is allowed, with a "
+        "warning)")
+    size: Any = key(
+        "`tiny` (~2,000), `small` (~10,000), `medium` (51,800), `large` (~200,000), or a "
+        "whole number: the total particle count (fluid + walls), met within 2%")
+    t_end: Optional[float] = key("physical end time, s; null: the scene's `t_end`")
+    repeat: int = key("repetition index for timing sweeps (`-m repeat=0,1,2`); changes nothing "
+                      "else")
+    resume: Optional[str] = key(
+        "a run directory to continue from its checkpoint (`sphflow resume=RUN_DIR "
+        "[t_end=...]`); `true` with `-m`: resume a sweep in place")
     output: OutputConf = field(default_factory=OutputConf)
     guard: GuardConf = field(default_factory=GuardConf)
 
 
 @dataclass
 class SceneConf:
-    _target_: str = MISSING  # the scene class
-    name: str = MISSING  # the scene's name in the files (its conf/scene/ file)
-    gravity: bool = MISSING
-    gauges: List[Any] = MISSING  # {name, x, y[, size]} on a wall, {name, s, side[, size]} on a body
+    _target_: str = key("the scene's class (Hydra's convention), `module.Class`")
+    name: str = key("the scene's name in the files (its `conf/scene/` file)")
+    gravity: bool = key("gravity on (9.81 m/s^2, -y)")
+    gauges: List[Any] = key(
+        "pressure gauges, a list: `{name, x, y, size}` on a tank wall (x = 0, the tank's "
+        "width, or y = 0) or `{name, s, side, size}` on a body (`s` m from the keel up its "
+        "`left` or `right` side); `size`: the sensor's length, averaged over (0: a point). "
+        "On the command line: `'scene.gauges=[{name:P1,x:3.22,y:0.12}]'`")
 
 
 @dataclass
 class HydrostaticConf(SceneConf):
-    width: float = MISSING
-    depth: float = MISSING
-    t_end: float = MISSING
-    output_dt: float = MISSING
+    width: float = key("tank width, m")
+    depth: float = key("water depth H, m")
+    t_end: float = key("default end time, s")
+    output_dt: float = key("default time between snapshots, s")
 
 
 @dataclass
 class DamBreakConf(SceneConf):
-    column_width: float = MISSING
-    column_height: float = MISSING
-    tank_length: float = MISSING
-    wall_height: float = MISSING
-    t_end_nondim: float = MISSING
-    output_dt_nondim: float = MISSING
+    column_width: float = key("the water column's width L, m")
+    column_height: float = key("the water column's height, m")
+    tank_length: float = key("the tank's length, m")
+    wall_height: float = key("the tank walls' height, m")
+    t_end_nondim: float = key(
+        "default end time in the scene's time unit (dam_break: T = t sqrt(2g/L); "
+        "dam_break_buchner: T = t sqrt(g/H))")
+    output_dt_nondim: float = key("default time between snapshots in that unit")
 
 
 @dataclass
 class WedgeConf(SceneConf):
-    deadrise: float = MISSING  # degrees
-    breadth: float = MISSING  # chine to chine, m
-    mass: float = MISSING  # kg per metre of depth
-    v0: float = MISSING  # downward speed at first contact, m/s
-    drop_height: float = MISSING  # keel above the calm surface at t = 0, m
-    tank_width: float = MISSING
-    water_depth: float = MISSING
-    dof: str = MISSING  # heave | planar
-    heel: float = MISSING  # initial heel angle, degrees (planar)
-    motion: str = MISSING  # free | forced (constant speed v0)
-    reference: Optional[str] = MISSING  # yettou2006: compare with the 25-degree experiment
-    t_end: float = MISSING
-    output_dt: float = MISSING
-    surface_dt: float = MISSING  # s between records of surface.nc
+    deadrise: float = key("deadrise angle, degrees, strictly between 0 and 90")
+    breadth: float = key("chine-to-chine breadth, m (narrower than the tank)")
+    mass: float = key("kg per metre of depth")
+    v0: float = key("downward speed at first contact, m/s (the constant speed when forced)")
+    drop_height: float = key(
+        "keel above the calm surface at t = 0, m (released so that it meets the water at v0)")
+    tank_width: float = key("tank width, m")
+    water_depth: float = key("water depth, m")
+    dof: str = key("`heave` (vertical only, the seed paper's) or `planar` (surge, heave and "
+                   "pitch about the centre of mass)")
+    heel: float = key("initial heel angle, degrees (for asymmetric entries with `dof=planar`)")
+    motion: str = key("`free` or `forced` (driven down at the constant speed v0)")
+    reference: Optional[str] = key(
+        "`yettou2006`: score the velocity against Yettou et al.'s 25-degree drop; null: none")
+    t_end: float = key("default end time, s")
+    output_dt: float = key("default time between snapshots, s")
+    surface_dt: float = key("default time between the records of `surface.nc`, s")
 
 
 # The one registry: scene class (the ``_target_`` of its YAML files) -> its schema.
