@@ -16,8 +16,9 @@ written into the first one.
                                                         gauges and their noise)
              + pressure_ensemble.png, .csv             (forced entries differing only in
                                                         scene.drop_height: the scores' spread)
-  movie      <run>/movie.gif  [--format gif|mp4 --fps 10]  (every completed run: particles
-                                                        coloured by pressure, the body drawn)
+  movie      <run>/movie.gif  [--format gif|mp4 --fps 10 --whole]  (every completed run:
+                                                        particles coloured by pressure, zoomed
+                                                        on the body; --whole: the whole tank)
 Every kind but bench also writes runs.csv and lists the jobs that did not complete.
 """
 
@@ -53,7 +54,7 @@ def _markdown(df):
 
 
 def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif", fps=10,
-            peer=None):
+            peer=None, whole=False):
     """Make the ``kind`` outputs for the runs in ``directories`` (runs or sweeps) into the
     first directory; returns (paths written, table of the jobs that did not complete).
     ``peer`` (error): a table of another code's points drawn beside sphflow's
@@ -129,7 +130,7 @@ def analyze(kind, directories, time=0.03, error="error_velocity_rms", fmt="gif",
     elif kind == "movie":
         from .movie import write_movie
 
-        written += [write_movie(p, fmt, fps) for p in done]
+        written += [write_movie(p, fmt, fps, whole=whole) for p in done]
     return written, failed_jobs(table)
 
 
@@ -221,6 +222,8 @@ def main(argv=None):
                     "wall_time_s and the --error column; n_particles labels them)")
     ap.add_argument("--format", default="gif", choices=("gif", "mp4"), help="movie: file type")
     ap.add_argument("--fps", type=int, default=10, help="movie: frames (snapshots) per second")
+    ap.add_argument("--whole", action="store_true", help="movie: the whole tank (default: "
+                    "zoomed on the body, for a run with one)")
     args = ap.parse_args(argv)
     for d in args.directories:
         if not Path(d).is_dir():
@@ -244,7 +247,7 @@ def main(argv=None):
             return 2
     try:
         written, failed = analyze(args.kind, args.directories, args.time, args.error,
-                                  args.format, args.fps, peer)
+                                  args.format, args.fps, peer, args.whole)
     except RuntimeError as err:  # a missing writer (mp4 without ffmpeg)
         print(f"sphflow-analyze: error: --format={args.format}: {err}", file=sys.stderr)
         return 2

@@ -1,7 +1,8 @@
 """An animation of a run's particle snapshots coloured by pressure, with the walls and the body
 drawn (``sphflow-analyze movie``): GIF through Pillow (a matplotlib dependency) or MP4 through
 ffmpeg, matplotlib's animation writers. There is one frame per snapshot of ``particles.nc``:
-for a smooth entry, run with a short ``output.dt`` (e.g. ``output.dt=0.001``)."""
+for a smooth entry, run with a short ``output.dt`` (e.g. ``output.dt=0.001``). A run with a
+body is drawn zoomed on it (``whole=True``: the whole tank)."""
 
 from pathlib import Path
 
@@ -26,10 +27,24 @@ def pressure_scale(attrs, p):
     return top if top > 0 else 1.0
 
 
-def write_movie(run_dir, fmt="gif", fps=10, out=None):
+def body_window(x, y, kind, attrs):
+    """(x0, x1, y0, y1) around the body over every frame: 0.8 breadths either side of its
+    centre, from 0.45 breadths below the lowest of the keel and the calm surface to 0.3 above
+    the highest of the body and the surface; None for a run without a body."""
+    body = kind == 2
+    if not body.any() or "breadth" not in attrs:
+        return None
+    b, surf = attrs["breadth"], attrs["water_depth"]
+    xc = float(x[0][body].mean())
+    low, high = float(y[:, body].min()), float(y[:, body].max())
+    return xc - 0.8 * b, xc + 0.8 * b, min(surf, low) - 0.45 * b, max(surf, high) + 0.3 * b
+
+
+def write_movie(run_dir, fmt="gif", fps=10, out=None, whole=False):
     """Write ``<run_dir>/movie.<fmt>`` (or ``out``); returns its path. Fluid particles are
-    coloured by pressure from 0 to ``pressure_scale``, walls grey, the body black. Raises
-    RuntimeError when the format's writer is missing (mp4 needs ffmpeg)."""
+    coloured by pressure from 0 to ``pressure_scale``, walls grey, the body black; zoomed on
+    the body (``body_window``) unless ``whole``. Raises RuntimeError when the format's writer
+    is missing (mp4 needs ffmpeg)."""
     if fmt not in FORMATS:
         raise ValueError(f"format {fmt!r}: one of {', '.join(FORMATS)}")
     writer = animation.PillowWriter(fps=fps) if fmt == "gif" else None
@@ -47,7 +62,15 @@ def write_movie(run_dir, fmt="gif", fps=10, out=None):
     fluid = kind == 0
     top = pressure_scale(attrs, p[:, fluid])
     fig, ax = plt.subplots(figsize=(8, 4.6))
-    size = max(0.2, min(4.0, 2.0e4 / kind.size))
+    window = None if whole else body_window(x, y, kind, attrs)
+    shown = kind.size
+    if window is not None:
+        ax.set_xlim(window[0], window[1])
+        ax.set_ylim(window[2], window[3])
+        inside = ((x[0] >= window[0]) & (x[0] <= window[1]) & (y[0] >= window[2]) &
+                  (y[0] <= window[3]))
+        shown = max(int(inside.sum()), 1)
+    size = max(0.2, min(12.0, 2.0e4 / shown))
     ax.scatter(x[0][kind == 1], y[0][kind == 1], s=size, c="0.6", lw=0)  # the tank's walls
     body = ax.scatter(x[0][kind == 2], y[0][kind == 2], s=size, c="k", lw=0)
     dots = ax.scatter(x[0][fluid], y[0][fluid], s=size, c=p[0][fluid], cmap="viridis",

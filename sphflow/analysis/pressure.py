@@ -42,6 +42,32 @@ def wedge_pressure(run_dir):
     return scene.pressure_scores(profiles, series, attrs["rho0"]), profiles
 
 
+def free_fall_profiles(run_dir):
+    """A free fall's side-averaged profiles in the variables of a constant-speed entry, taken
+    with the wedge's own motion at each record: (t after contact, Cp = p / (0.5 rho0 V^2),
+    eta = z / zeta), V the downward speed and zeta the keel's depth below the calm surface
+    (V t for a constant speed; with V t, V the slowed speed of the record, the spray root of a
+    decelerating wedge would sit far above Wagner's). The records from when the keel is three
+    particle spacings deep (earlier profiles are smeared over the kernel's support) to 80% of
+    Wagner's chine-wetting time at v0. A free fall has no similarity window (its speed
+    changes), so these are drawn, not scored."""
+    scene = run_scene(run_dir)
+    surface, attrs = surface_columns(run_dir)
+    with open_series(run_dir) as s:
+        t_series, down, keel = s.t.values - scene.t_contact, -s.body_w.values, s.body_z.values
+    tau = np.asarray(surface["time"]) - scene.t_contact
+    t_chine = scene.breadth * math.tan(scene.beta) / (math.pi * scene.v0)
+    depth = -np.interp(tau, t_series, keel)
+    rows = np.flatnonzero((depth >= 3.0 * attrs["dx"]) & (tau <= 0.8 * t_chine))
+    speed = np.interp(tau[rows], t_series, down)
+    side = np.asarray(surface["side"])
+    left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
+    p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
+    z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
+    rho0 = attrs["rho0"]
+    return tau[rows], p / (0.5 * rho0 * speed[:, None] ** 2), z / depth[rows][:, None]
+
+
 def ensemble_key(config_yaml):
     """What a run of a lattice-phase ensemble shares with the others: its physics config
     (``config.physics_config``) without the keel's drop height, which only moves the body's
@@ -230,7 +256,8 @@ def wagner_outer_cp(eta, deadrise):
 def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03, computed=None):
     """pressure.png: for each wedge run with a surface file, Cp against z / (V t) at the given
     fractions of its similarity window (both sides averaged), with Zhao & Faltinsen's peak and
-    Wagner's outer solution; for each run with gauges, their histories. Returns the rows of
+    Wagner's outer solution (a free fall: with the wedge's speed at each record, unscored,
+    ``free_fall_profiles``); for each run with gauges, their histories. Returns the rows of
     pressure.csv (one per run): the similarity scores, the jets at ``jet_time``
     (``jet_pressure``) and each gauge's noise (``gauge_noise`` with ``_gauge_panel``'s window
     and span; ``noise_<gauge>``, Pa). Each wedge's ``wedge_pressure`` goes into the dict
@@ -242,6 +269,12 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03, compu
                              squeeze=False)
     rows = []
     for ax, run in zip(axes[:, 0], wedges):
+        attrs = _attrs(run)
+        beta = attrs["deadrise"]
+        if run_scene(run).motion == "free":  # no similarity window, nothing to score
+            rows.append({"run": str(run)})
+            _free_fall_panel(ax, run, attrs, times)
+            continue
         scores, (tau, cp, heights) = result = wedge_pressure(run)
         if computed is not None:
             computed[str(run)] = result
@@ -249,8 +282,6 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03, compu
         if tau.size == 0:
             ax.set_title(f"{run.name}: no record in the similarity window")
             continue
-        attrs = _attrs(run)
-        beta = attrs["deadrise"]
         _window_profiles(ax, tau, lambda k: heights[k], cp, "", times, ".-", ms=3, lw=0.8)
         _reference_curves(ax, scores, beta)
         ax.plot(scores["eta_max"], scores["cp_max"], "rx", ms=10, mew=2,
@@ -270,6 +301,24 @@ def pressure_figure(run_dirs, out, times=(0.25, 0.5, 0.75), jet_time=0.03, compu
     fig.savefig(out, dpi=90)
     plt.close(fig)
     return rows
+
+
+def _free_fall_panel(ax, run, attrs, times):
+    """Cp against z / zeta of a free fall (``free_fall_profiles``), at the given
+    fractions of the time from contact to 80% of the chine wetting, with Wagner's outer
+    solution."""
+    tau, cp, eta = free_fall_profiles(run)
+    if tau.size == 0:
+        ax.set_title(f"{run.name}: no record after contact")
+        return
+    _window_profiles(ax, tau, lambda k: eta[k], cp, "", times, ".-", ms=3, lw=0.8)
+    _reference_curves(ax, {}, attrs["deadrise"])
+    shown = cp[[int(np.argmin(np.abs(tau - (tau[0] + f * (tau[-1] - tau[0])))))
+                for f in times]]
+    _similarity_frame(ax, float(np.nanmax(shown)) if np.isfinite(shown).any() else 1.0,
+                      f"{run.name}: free fall, deadrise {attrs['deadrise']:g} deg, V and "
+                      "zeta the wedge's speed and depth at each record")
+    ax.set_xlabel("z / zeta (zeta: the keel's depth; V t at a constant speed)")
 
 
 def _attrs(run):

@@ -176,3 +176,25 @@ def test_an_ensemble_does_not_depend_on_the_order_of_its_runs_or_its_records_jit
     for key in ("cp_max_ensemble", "eta_max_ensemble", "ensemble_records"):
         assert again[key] == pytest.approx(first[key], rel=1e-12)
     assert first["ensemble_records"] >= 38
+
+
+def test_a_free_fall_is_drawn_in_its_own_speed_and_depth_and_not_scored(tmp_path):
+    # small: the keel is three spacings deep before 80% of the chine wetting (tiny: never)
+    wedge_run = completed_run(tmp_path, "scene=wedge", "size=small", "t_end=0.025",
+                              "output.dt=0.025")
+    tau, cp, eta = pressure.free_fall_profiles(wedge_run)
+    with xr.open_dataset(wedge_run / "series.nc") as s:
+        t, down, keel = s.t.values, -s.body_w.values, s.body_z.values
+        dx, rho0, t0 = s.attrs["dx"], s.attrs["rho0"], s.attrs["t_contact"]
+    with xr.open_dataset(wedge_run / "surface.nc") as surf:
+        rows = np.flatnonzero(np.isin(surf.time.values - t0, tau))
+        side = surf.side.values
+        p, z = surf.p.values[rows], surf.z.values[rows]
+    speed, depth = np.interp(tau, t - t0, down), -np.interp(tau, t - t0, keel)
+    assert tau.size > 3 and rows.size == tau.size and np.all(depth >= 3.0 * dx - 1e-12)
+    assert speed[-1] < 0.95 * speed[0]  # the wedge slows: its own speed, not v0
+    both = 0.5 * (p[:, side < 0] + p[:, side > 0])
+    assert np.allclose(cp, both / (0.5 * rho0 * speed[:, None] ** 2))
+    assert np.allclose(eta, 0.5 * (z[:, side < 0] + z[:, side > 0]) / depth[:, None])
+    rows = pressure.pressure_figure([wedge_run], wedge_run / "pressure_free.png")
+    assert "cp_max" not in rows[0]  # a free fall has no similarity window to score
