@@ -97,6 +97,13 @@ def check_command_line(overrides, multirun, output=True):
     if output:
         check_writable("the current directory (for runs/)", ".")
     if multirun:
+        if "hydra/launcher=slurm" in [o.input_line.lstrip("+") for o in parsed]:
+            from .cluster import SlurmError, check, partitions
+
+            try:
+                check([o.input_line for o in parsed], partitions())
+            except SlurmError as err:
+                raise UsageError(str(err)) from None
         return None  # every job of a sweep checks its own values (a bad one fails it alone)
     try:
         cfg = compose_config([o.input_line for o in parsed])
