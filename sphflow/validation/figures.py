@@ -57,10 +57,10 @@ def hydrostatic_figure(run_dirs, out):
             when = float(p.time.values[-1])
         ax.plot(pr / 1e3, y, ".", ms=2, alpha=0.5,
                 label=f"sphflow at t = {when:g} s, {a['n_particles']:,} particles")
-    top = float(y.max())
+    top = float(a.get("water_depth", y.max()))  # the laid-out surface, H
     depth = np.linspace(0.0, top, 50)
     ax.plot(a["rho0"] * a["gravity"] * (top - depth) / 1e3, depth, "k-", lw=1,
-            label="rho0 g (H - y)")
+            label=f"rho0 g (H - y), H = {top:.3f} m")
     ax.set_xlabel("pressure (kPa)")
     ax.set_ylabel("height y (m)")
     ax.set_title("water at rest")
