@@ -88,7 +88,7 @@ def values_differing(first, other):
 def score_case(case, tier, done):
     """One row per score: its value, tolerance and verdict, with the first run's particles,
     loop time and commit."""
-    first, rc0, _ = done[0]
+    first = done[0][0]
     attrs = _attrs(first)
     failed = [f"{d.name}: exit status {rc}" for d, rc, _ in done if rc != 0]
     rows = []
@@ -143,11 +143,8 @@ def markdown(meta, rows):
                      f"{_tolerance(r)} | {r['result']} | {parts} | {loop} | "
                      f"{(r['commit'] or '')[:10]} |")
     lines += ["", "## Scores", ""]
-    seen = set()
     for r in rows:
         lines.append(f"- `{r['case']}` `{r['score']}`: {r['what']}.")
-        if r["case"] not in seen:
-            seen.add(r["case"])
     lines += ["", "## Commands", ""]
     for case in dict.fromkeys(r["case"] for r in rows):
         r = next(x for x in rows if x["case"] == case)
