@@ -63,4 +63,5 @@ nav:
       - record/slamming-pressure.md
       - record/time-to-solution.md
       - record/compile-time-and-the-test-suite.md
+      - record/variable-resolution.md
       - record/validation-table-2026-12-20.md
