@@ -29,8 +29,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from sphflow import theory  # noqa: E402
 from sphflow.analysis.pressure import run_scene, surface_columns  # noqa: E402
 from sphflow.reference import load_reference  # noqa: E402
+from sphflow.scenes.wedge import both_sides  # noqa: E402
 
 BINS = (3, 10, 20, 30, 40, 50, 60, 80, 100, 150)
 
@@ -44,14 +46,11 @@ def records(run_dir):
     row = int(np.flatnonzero(np.isclose(ref["beta_deg"], scene.deadrise))[0])
     cp_ref, eta_ref = float(ref["Cp_max"][row]), float(ref["eta_max"][row])
     tau = np.asarray(surface["time"]) - scene.t_contact
-    t_chine = scene.breadth * math.tan(scene.beta) / (math.pi * V)
+    t_chine = theory.chine_wetting_depth(scene.breadth, scene.deadrise, theory.WAGNER) / V
     echo = 2.0 * attrs["water_depth"] / attrs["c0"] if "water_depth" in attrs else math.inf
-    side = np.asarray(surface["side"])
-    left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
+    rows = np.flatnonzero((V * tau >= 3.0 * dx) & (tau <= 0.8 * t_chine))
     out = []
-    for k in np.flatnonzero((V * tau >= 3.0 * dx) & (tau <= 0.8 * t_chine)):
-        p = 0.5 * (surface["p"][k, left] + surface["p"][k, right])
-        z = 0.5 * (surface["z"][k, left] + surface["z"][k, right])
+    for k, p, z in zip(rows, *both_sides(surface, rows)):
         cp, eta = p / (0.5 * attrs["rho0"] * V * V), z / (V * tau[k])
         top = int(np.argmax(cp))
         w = np.clip(cp - 0.8 * cp[top], 0.0, None)

@@ -12,15 +12,10 @@ import shutil
 import sys
 from pathlib import Path
 
+from sphflow.validation.__main__ import shown, shown_tolerance
+
 ROOT = Path(__file__).resolve().parent.parent
 BEGIN, END = "<!-- validation:begin -->", "<!-- validation:end -->"
-
-
-def _value(row):
-    v = row["value"]
-    if v is None:
-        return "none"
-    return f"{100 * v:.1f}%" if row["score"].startswith("error_") else f"{v:g}"
 
 
 def _short(score):
@@ -39,7 +34,7 @@ def readme_table(meta, rows):
     for case in dict.fromkeys(r["case"] for r in rows):
         mine = [r for r in rows if r["case"] == case]
         first = mine[0]
-        scores = "; ".join(f"{_short(r['score'])} {_value(r)} ({_tol(r)})"
+        scores = "; ".join(f"{_short(r['score'])} {shown(r, 1)} ({shown_tolerance(r)})"
                            + ("" if r["result"] == "pass" else " **fail**") for r in mine)
         loop = "" if first["loop_s"] is None else f"{first['loop_s']:.1f} s"
         parts = "" if first["particles"] is None else f"{first['particles']:,}"
@@ -50,11 +45,6 @@ def readme_table(meta, rows):
         lines.append(f"| {first['title']} | {first['reference']} | {scores} | {parts} | {loop} "
                      f"| `{commands[0]}`{also} |")
     return "\n".join(lines)
-
-
-def _tol(row):
-    t = row["tolerance"]
-    return f"{100 * t:g}%" if row["score"].startswith("error_") else f"{t:g}"
 
 
 def publish(run_dir):

@@ -12,10 +12,10 @@ from .config import SCENE_SCHEMAS, Config, compose_config, doc_of, group_options
 
 
 def _flat(node, prefix=""):
-    """{dotted key: value} of a nested config (lists and dicts of values stay whole)."""
+    """{dotted key: value} of a nested config (lists stay whole: the gauges)."""
     out = {}
     for k, v in node.items():
-        if isinstance(v, dict) and not k == "gauges":
+        if isinstance(v, dict):
             out.update(_flat(v, f"{prefix}{k}."))
         else:
             out[f"{prefix}{k}"] = v
@@ -89,8 +89,9 @@ def _cell(text):
     return str(text).replace("|", "\\|").replace("\n", " ")
 
 
-def markdown():
-    """The reference as Markdown tables: groups, then keys."""
+def markdown(table=None):
+    """The reference as Markdown tables: groups, then keys (``table``: ``rows()``, made here
+    when not given)."""
     lines = ["| group | options | chosen with |", "| --- | --- | --- |",
              f"| scene | {', '.join(scene_names())} | `scene=NAME` |",
              f"| solver | {', '.join(group_options('solver'))} | `solver=NAME` |",
@@ -100,7 +101,7 @@ def markdown():
              " (and Hydra's `basic`, `joblib`, `submitit_local`, `submitit_slurm`) | "
              "`hydra/launcher=NAME` |", "",
              "| key | default | description |", "| --- | --- | --- |"]
-    table = rows()
+    table = rows() if table is None else table
     for key, scenes, default, doc in table:
         if not key.startswith("scene."):
             lines.append(f"| `{key}` | `{_cell(default)}` | {_cell(doc)} |")

@@ -27,10 +27,17 @@ def _help_defaults(scene):
     return _flat(yaml.safe_load(block))
 
 
+@pytest.fixture(scope="module")
+def reference():
+    """(rows, the Markdown made of them), composed once for the module."""
+    table = rows()
+    return table, markdown(table)
+
+
 @pytest.mark.parametrize("scene", scene_names())
-def test_the_reference_lists_every_key_of_sphflow_help_with_its_default(scene):
-    listed = {key: default for key, _, default, _ in rows()}
-    text = markdown()
+def test_the_reference_lists_every_key_of_sphflow_help_with_its_default(scene, reference):
+    table, text = reference
+    listed = {key: default for key, _, default, _ in table}
     for key, value in _help_defaults(scene).items():
         assert key in listed, f"{key} (in sphflow --help) is not in the reference"
         assert f"`{key}`" in text

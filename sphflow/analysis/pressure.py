@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
+from .. import theory  # noqa: E402
+from ..scenes.wedge import both_sides  # noqa: E402
 from ..store import SURFACE_FILE, open_series, open_surface  # noqa: E402
 
 
@@ -56,14 +58,11 @@ def free_fall_profiles(run_dir):
     with open_series(run_dir) as s:
         t_series, down, keel = s.t.values - scene.t_contact, -s.body_w.values, s.body_z.values
     tau = np.asarray(surface["time"]) - scene.t_contact
-    t_chine = scene.breadth * math.tan(scene.beta) / (math.pi * scene.v0)
+    t_chine = theory.chine_wetting_depth(scene.breadth, scene.deadrise, theory.WAGNER) / scene.v0
     depth = -np.interp(tau, t_series, keel)
     rows = np.flatnonzero((depth >= 3.0 * attrs["dx"]) & (tau <= 0.8 * t_chine))
     speed = np.interp(tau[rows], t_series, down)
-    side = np.asarray(surface["side"])
-    left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
-    p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
-    z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
+    p, z = both_sides(surface, rows)
     rho0 = attrs["rho0"]
     return tau[rows], p / (0.5 * rho0 * speed[:, None] ** 2), z / depth[rows][:, None]
 

@@ -43,6 +43,16 @@ PLANAR_KINEMATICS = {
 }
 
 
+def both_sides(surface, rows):
+    """(p, z) of the surface records ``rows``, each station averaged with its mirror on the
+    other side (a symmetric entry: half the noise), from keel to chine."""
+    side = np.asarray(surface["side"])
+    left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
+    p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
+    z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
+    return p, z
+
+
 class Wedge(TankScene):
     name = "wedge"
 
@@ -251,10 +261,7 @@ class Wedge(TankScene):
         tau = np.asarray(surface["time"]) - self.t_contact
         t_chine = 0.5 * self.breadth * 2.0 * math.tan(self.beta) / (math.pi * V)
         rows = np.flatnonzero((V * tau >= 10.0 * dx) & (tau <= 0.8 * t_chine))
-        side = np.asarray(surface["side"])
-        left, right = np.flatnonzero(side < 0), np.flatnonzero(side > 0)
-        p = 0.5 * (surface["p"][rows][:, left] + surface["p"][rows][:, right])
-        z = 0.5 * (surface["z"][rows][:, left] + surface["z"][rows][:, right])
+        p, z = both_sides(surface, rows)
         return tau[rows], p / (0.5 * rho0 * V * V), z / (V * tau[rows])[:, None]
 
     @staticmethod

@@ -63,15 +63,13 @@ def _attrs(run_dir):
 def values_differing(first, other):
     """How many stored values of ``other``'s particles.nc and series.nc differ from
     ``first``'s (bit for bit, NaN equal to NaN); a variable missing from either, or of another
-    shape, counts all its values. The timers (``wall_time``, ``loop_time``) are not results."""
+    shape, counts all its values (the timers are attributes, not variables)."""
     import netCDF4
 
     count = 0
     for name in ("particles.nc", "series.nc"):
         with netCDF4.Dataset(first / name) as a, netCDF4.Dataset(other / name) as b:
             for var in sorted(set(a.variables) | set(b.variables)):
-                if "time_s" in var or var.startswith("wall"):
-                    continue
                 if var not in a.variables or var not in b.variables:
                     count += (a.variables.get(var) or b.variables[var]).size
                     continue
@@ -114,18 +112,20 @@ def score_case(case, tier, done):
     return rows
 
 
-def _shown(row):
+def shown(row, digits=2):
+    """A row's value as the tables print it: an error in percent with ``digits`` decimals,
+    another score as it is, "none" when the run gave none."""
     v = row["value"]
     if v is None:
         return "none"
     if row["score"].startswith("error_"):
-        return f"{100 * v:.2f}%"
+        return f"{100 * v:.{digits}f}%"
     return f"{v:g}"
 
 
-def _tolerance(row):
-    return f"{100 * row['tolerance']:g}%" if row["score"].startswith("error_") else \
-        f"{row['tolerance']:g}"
+def shown_tolerance(row):
+    t = row["tolerance"]
+    return f"{100 * t:g}%" if row["score"].startswith("error_") else f"{t:g}"
 
 
 def markdown(meta, rows):
@@ -139,8 +139,8 @@ def markdown(meta, rows):
     for r in rows:
         loop = "" if r["loop_s"] is None else f"{r['loop_s']:.1f}"
         parts = "" if r["particles"] is None else f"{r['particles']:,}"
-        lines.append(f"| {r['case']} | {r['reference']} | {r['score']} | {_shown(r)} | "
-                     f"{_tolerance(r)} | {r['result']} | {parts} | {loop} | "
+        lines.append(f"| {r['case']} | {r['reference']} | {r['score']} | {shown(r)} | "
+                     f"{shown_tolerance(r)} | {r['result']} | {parts} | {loop} | "
                      f"{(r['commit'] or '')[:10]} |")
     lines += ["", "## Scores", ""]
     for r in rows:
@@ -179,7 +179,7 @@ def validate(names, tier, out, echo=print):
         case_rows = score_case(case, tier, done)
         rows += case_rows
         for r in case_rows:
-            echo(f"    {r['score']} = {_shown(r)} (tolerance {_tolerance(r)}): {r['result']}")
+            echo(f"    {r['score']} = {shown(r)} (tolerance {shown_tolerance(r)}): {r['result']}")
         ok_runs = [d for d, rc, _ in done if rc == 0]
         if ok_runs:
             try:
