@@ -13,6 +13,7 @@ from .. import theory  # noqa: E402
 from ..core.fields import FLUID  # noqa: E402
 from ..reference import load_reference  # noqa: E402
 from ..store import open_particles, open_series  # noqa: E402
+from .movie import body_window  # noqa: E402
 from .sweep import median_by  # noqa: E402
 
 
@@ -193,14 +194,8 @@ def particles_figure(run_dir, t=0.03, out=None, window=None):
         kind = p.kind.values
         when = float(p.time.values[k])
         attrs = dict(p.attrs)
-    if window is None and "breadth" in attrs:  # wedges: the region around the wedge, where it is
-        b, surf = attrs["breadth"], attrs["water_depth"]
-        body = kind == 2
-        xc = x[body].mean() if body.any() else 0.5 * attrs["tank_width"]
-        keel = y[body].min() if body.any() else surf
-        top = y[body].max() if body.any() else surf
-        window = (xc - 0.8 * b, xc + 0.8 * b, min(surf, keel) - 0.45 * b,
-                  max(surf, top) + 0.3 * b)
+    if window is None:  # wedges: the region around the wedge, where it is at this snapshot
+        window = body_window(x[None], y[None], kind, attrs)
     if window:
         sel = (x >= window[0]) & (x <= window[1]) & (y >= window[2]) & (y <= window[3])
         x, y, pr, kind = x[sel], y[sel], pr[sel], kind[sel]
