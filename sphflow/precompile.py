@@ -4,19 +4,21 @@ Numba compiles one function at a time: with an empty cache the default wedge com
 about 20 s on one core of a two-core machine (``analysis/compile_times.py``). Before a run
 compiles anything, ``compile_missing_kernels`` rehearses the stepper's calls on the dummy tank
 of ``run.compile_core`` (``core.rehearsal``: nothing is compiled, and the kernels the cache
-lacks are found with their exact signatures). If any are missing, it rehearses the whole run
-on a tiny copy of itself (its config at ``size=tiny``: the same kernels with the same types,
-with its callbacks' warm-up and its first step), which finds the rest, and then has the
-missing kernels compiled into the cache by several processes at once, this one among them,
-the largest first. The run then loads them all from the cache: the compiled code, and so every
-result, is what a serial compilation gives. A run whose kernels are cached pays one look at
-the cache's index per kernel.
+lacks are found with their exact signatures). If any are missing, it rehearses the whole run on
+a tiny copy of itself (its config at ``size=tiny``: the same kernels with the same types, with
+its callbacks' warm-up and its first step), which finds the rest, and then has the missing
+kernels compiled into the cache by several processes at once, this one among them, from one
+list, the largest first, each process taking the next kernel when it is free. The run then
+loads them all from the cache: the compiled code, and so every result, is what a serial
+compilation gives. A run whose kernels are cached pays one look at the cache's index per
+kernel.
 
 The processes: ``SPHFLOW_COMPILE_PROCESSES`` (1: compile serially, as Numba does), else the
 cores this process may use, at most 8. Anything that stops the rehearsal or a helper only
 leaves its kernels to the serial compilation that follows.
 """
 
+import collections
 import importlib
 import logging
 import os
@@ -24,6 +26,7 @@ import pickle
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -74,7 +77,8 @@ def compile_missing_kernels(spec, params, with_body, band_sort):
     if missing:
         log.info("compiling %d kernels on %d processes (rehearsed in %.2f s)", len(missing),
                  min(n, len(missing)), time.perf_counter() - t0)
-    compile_on_processes(missing, helpers)
+    done = compile_on_processes(missing, helpers)
+    log.debug("kernels compiled by each process: %s", done)
     return len(missing)
 
 
@@ -140,59 +144,98 @@ def weight(dispatcher, seen=None):
     return total
 
 
-def shares(missing, n):
-    """The (dispatcher, signature) pairs ``missing`` cut into at most ``n`` lists of about equal
-    ``weight``: the heaviest first, each to the lightest list so far."""
-    groups = [[] for _ in range(min(n, len(missing)))]
-    loads = [0] * len(groups)
-    for item in sorted(missing, key=lambda item: -weight(item[0])):
-        k = loads.index(min(loads))
-        groups[k].append(item)
-        loads[k] += weight(item[0])
-    return groups
+def heaviest_first(missing):
+    """The (dispatcher, signature) pairs ``missing`` in the order they are handed out: the
+    heaviest ``weight`` first, so that the light ones fill the processes' ends."""
+    return sorted(missing, key=lambda item: -weight(item[0]))
 
 
 def _start_helper():
-    """A helper process (``python -m sphflow.precompile``) that imports the core, then waits
-    for the kernels to compile on its standard input."""
+    """A helper process (``python -m sphflow.precompile``) that imports the core, then compiles
+    the kernels it is sent on its standard input, one at a time, answering each on its
+    standard output; what it says otherwise goes to a temporary file."""
     env = dict(os.environ)  # the helpers import this sphflow, wherever it was imported from
     root = str(Path(__file__).resolve().parents[1])
     env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [env.get("PYTHONPATH")])])
-    return subprocess.Popen([sys.executable, "-m", "sphflow.precompile"], env=env,
-                            stdin=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.PIPE)
+    said = tempfile.TemporaryFile()
+    helper = subprocess.Popen([sys.executable, "-m", "sphflow.precompile"], env=env,
+                              stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=said)
+    helper.said = said
+    return helper
 
 
 def compile_on_processes(missing, helpers):
-    """Compile the (dispatcher, signature) pairs ``missing`` into Numba's cache: the first
-    share here, the others each in one of the ``helpers`` (from ``_start_helper``) at the same
-    time; a helper left without a share just ends."""
-    groups = shares(missing, len(helpers) + 1) if missing else []
-    for k, helper in enumerate(helpers):
-        group = groups[k + 1] if k + 1 < len(groups) else []
+    """Compile the (dispatcher, signature) pairs ``missing`` into Numba's cache, here and in
+    the ``helpers`` (from ``_start_helper``) at the same time, from one list in
+    ``heaviest_first`` order: whichever process is free takes the next kernel (list
+    scheduling: no guess of how long each kernel takes has to be right). A thread here feeds
+    each helper; a helper that fails leaves its kernel to the run, which compiles it when it
+    needs it. Returns how many kernels each process compiled, this one first."""
+    # pickled here, before the feeders start: they touch no Numba object
+    queue = collections.deque((d, sig, pickle.dumps((d.py_func.__module__,
+                                                     d.py_func.__qualname__, sig)))
+                              for d, sig in heaviest_first(missing))
+    lock = threading.Lock()
+    done = [0] * (len(helpers) + 1)
+
+    def take():
+        with lock:
+            return queue.popleft() if queue else None
+
+    def feed(k, helper):
         try:
-            helper.stdin.write(pickle.dumps([(d.py_func.__module__, d.py_func.__qualname__,
-                                              sig) for d, sig in group]))
-            helper.stdin.close()
-        except OSError:  # it died starting: its share compiles here when the run needs it
+            while (item := take()) is not None:
+                helper.stdin.write(item[2])
+                helper.stdin.flush()
+                if helper.stdout.readline() != b"compiled\n":
+                    break  # it failed: that kernel compiles in the run, when needed
+                done[k] += 1
+        except OSError:  # it died: the same
             pass
-    for dispatcher, sig in groups[0] if groups else ():
-        dispatcher.compile(sig)
+        finally:
+            try:
+                helper.stdin.close()
+            except OSError:
+                pass
+
+    feeders = [threading.Thread(target=feed, args=(k + 1, h), daemon=True)
+               for k, h in enumerate(helpers)]
+    for feeder in feeders:
+        feeder.start()
+    while (item := take()) is not None:
+        item[0].compile(item[1])
+        done[0] += 1
+    for feeder in feeders:
+        feeder.join()
     for helper in helpers:
-        err = helper.stderr.read().decode(errors="replace")
-        if helper.wait() != 0:  # its kernels compile here, in turn, when the run needs them
+        if helper.wait() != 0:
+            helper.said.seek(0)
+            err = helper.said.read().decode(errors="replace")
             log.debug("a compile helper failed: %s", err.strip()[-500:])
+        helper.stdout.close()
+        helper.said.close()
+    return done
 
 
 def _helper():
-    """Compile the kernels pickled on standard input: (module, qualified name, signature)."""
-    import sphflow.core.step  # noqa: F401 - numba and the core, before the list arrives
+    """Compile the kernels pickled one at a time on standard input, each (module, qualified
+    name, signature), answering ``compiled`` for each on what was standard output (anything
+    else printed goes to standard error)."""
+    answer = os.fdopen(os.dup(1), "wb")
+    os.dup2(2, 1)
+    import sphflow.core.step  # noqa: F401 - numba and the core, before the first kernel
 
-    for module, qualname, sig in pickle.load(sys.stdin.buffer):
+    while True:
+        try:
+            module, qualname, sig = pickle.load(sys.stdin.buffer)
+        except EOFError:
+            return
         kernel = importlib.import_module(module)
         for part in qualname.split("."):
             kernel = getattr(kernel, part)
         kernel.compile(sig)
+        answer.write(b"compiled\n")
+        answer.flush()
 
 
 if __name__ == "__main__":

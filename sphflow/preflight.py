@@ -80,17 +80,28 @@ def check_command_line(overrides, multirun, output=True):
                     raise UsageError(f"{key}={value} is not known; {key} must be one of "
                                      f"{', '.join(groups[key]) or '(none available)'}")
             group_choices.append(f"{ov.get_key_element()}={_values(ov)[0]}")
-    try:
-        base = compose_config(group_choices)
-    except (HydraException, OmegaConfBaseException) as err:
-        raise UsageError(str(err).strip().splitlines()[0]) from None
-    for ov in parsed:
-        key = ov.key_or_group
-        if key.startswith("hydra") or key in groups:
-            continue
-        if not _key_exists(base, key):  # +key=value adds nothing the run would read
-            raise UsageError(f"unknown key '{key}'; the keys there are: "
-                             f"{_allowed_keys(base, key)}")
+    # a single run's whole config, composed once: when it composes, every key it sets exists
+    # (composition refuses unknown keys; only +key=value adds one, which the check below
+    # refuses), so the groups' config need not be composed apart; when it does not, the
+    # checks below name the cause
+    cfg = None
+    if not multirun and not any(o.input_line.startswith("+") for o in parsed):
+        try:
+            cfg = compose_config([o.input_line for o in parsed])
+        except (HydraException, OmegaConfBaseException):
+            cfg = None
+    if cfg is None:
+        try:
+            base = compose_config(group_choices)
+        except (HydraException, OmegaConfBaseException) as err:
+            raise UsageError(str(err).strip().splitlines()[0]) from None
+        for ov in parsed:
+            key = ov.key_or_group
+            if key.startswith("hydra") or key in groups:
+                continue
+            if not _key_exists(base, key):  # +key=value adds nothing the run would read
+                raise UsageError(f"unknown key '{key}'; the keys there are: "
+                                 f"{_allowed_keys(base, key)}")
     for ov in parsed:
         if ov.key_or_group in ("hydra.run.dir", "hydra.sweep.dir"):
             check_writable(ov.key_or_group, ov.get_value_element_as_str())
@@ -105,10 +116,11 @@ def check_command_line(overrides, multirun, output=True):
             except SlurmError as err:
                 raise UsageError(str(err)) from None
         return None  # every job of a sweep checks its own values (a bad one fails it alone)
-    try:
-        cfg = compose_config([o.input_line for o in parsed])
-    except (HydraException, OmegaConfBaseException) as err:
-        raise UsageError(_explain(err, parsed)) from None
+    if cfg is None:
+        try:
+            cfg = compose_config([o.input_line for o in parsed])
+        except (HydraException, OmegaConfBaseException) as err:
+            raise UsageError(_explain(err, parsed)) from None
     try:
         return plan(validate(cfg))
     except ConfigError as err:

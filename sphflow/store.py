@@ -22,7 +22,6 @@ from pathlib import Path
 
 import netCDF4
 import numpy as np
-import xarray as xr
 
 PARTICLE_VARS = {
     "x": ("m", "horizontal position"),
@@ -388,9 +387,17 @@ class SurfaceWriter:
                 _nc_call(self.path, self.ds.close)
 
 
+def _xarray():
+    """xarray, imported when a file is read (a run writes with netCDF4 alone, and xarray with
+    pandas takes most of a second to import)."""
+    import xarray
+
+    return xarray
+
+
 def open_surface(run_dir, chunks=None):
     """``surface.nc`` of a run directory (a scene with a body) as an xarray Dataset."""
-    return xr.open_dataset(Path(run_dir) / SURFACE_FILE, chunks=chunks)
+    return _xarray().open_dataset(Path(run_dir) / SURFACE_FILE, chunks=chunks)
 
 
 def write_error(run_dir, status, message):
@@ -410,9 +417,9 @@ def read_error(run_dir):
 def open_particles(run_dir, chunks=None):
     """``particles.nc`` of a run directory as an xarray Dataset (``chunks`` as for
     ``xarray.open_dataset``; {} gives lazy dask arrays where dask is installed)."""
-    return xr.open_dataset(Path(run_dir) / PARTICLES_FILE, chunks=chunks)
+    return _xarray().open_dataset(Path(run_dir) / PARTICLES_FILE, chunks=chunks)
 
 
 def open_series(run_dir, chunks=None):
     """``series.nc`` of a run directory as an xarray Dataset."""
-    return xr.open_dataset(Path(run_dir) / SERIES_FILE, chunks=chunks)
+    return _xarray().open_dataset(Path(run_dir) / SERIES_FILE, chunks=chunks)

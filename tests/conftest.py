@@ -53,3 +53,10 @@ def forced_entry_30(tmp_path_factory):
     return completed_run(tmp_path_factory.mktemp("forced30"), "scene=wedge_forced",
                          "scene.deadrise=30", "scene.gravity=false", "size=25000",
                          "t_end=0.026")
+
+
+def pytest_collection_modifyitems(config, items):
+    """The slow tests first (a stable sort): pytest-xdist hands the tests out in this order, so
+    the longest ones start early and the workers end together, rather than one worker running
+    a long test begun last while the other waits."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

@@ -218,10 +218,10 @@ def test_sigkill_during_a_checkpoint_write_keeps_the_previous_one(tmp_path):
 
 @pytest.mark.slow
 def test_a_sweep_resumed_runs_again_only_its_killed_and_failed_jobs(tmp_path):
-    sweep = ["-m", "scene=hydrostatic", "size=tiny", "t_end=0.6", "solver.cfl=3.5,0.2,0.25",
+    sweep = ["-m", "scene=hydrostatic", "size=tiny", "t_end=0.3", "solver.cfl=3.5,0.2,0.25",
              "output.progress=off", "output.checkpoint_minutes=0.002", "hydra.sweep.dir=sw"]
     # the sweep's process dies in its third job, 5 steps after that job's first checkpoint
-    # (0.12 s into a job of thousands of steps)
+    # (0.12 s into a job of some 1,650 steps, 1.2 s here)
     killed = _killed(*sweep, cwd=tmp_path, KILL_AFTER=1, KILL_STEPS=5,
                      KILL_IN=f"sw{os.sep}2{os.sep}")
     assert killed.returncode == -signal.SIGKILL, killed.stderr

@@ -25,18 +25,50 @@ def test_the_processes_come_from_the_environment_or_the_cores(monkeypatch):
             precompile.processes()
 
 
-def test_shares_are_balanced_by_weight_with_the_heaviest_first():
-    missing = [(d, (i,)) for i, d in enumerate([strips.fluid_rates_strips, cells.cell_keys,
+def test_the_kernels_are_handed_out_heaviest_first():
+    missing = [(d, (i,)) for i, d in enumerate([cells.cell_keys, strips.fluid_rates_strips,
                                                 integrate.corrector, rates.wall_pressure,
                                                 cells.counting_sort, cells.band_bounds])]
-    groups = precompile.shares(missing, 2)
-    assert sorted(sig for g in groups for _, sig in g) == [(i,) for i in range(6)]  # once each
-    loads = [sum(precompile.weight(d) for d, _ in g) for g in groups]
-    heaviest = max(precompile.weight(d) for d, _ in missing)
-    assert abs(loads[0] - loads[1]) <= heaviest
-    assert groups[0][0][0] is strips.fluid_rates_strips  # the strip loop (with its pair loop)
-    assert precompile.weight(strips.fluid_rates_strips) > precompile.weight(cells.cell_keys)
-    assert len(precompile.shares(missing[:1], 4)) == 1  # no empty shares
+    order = precompile.heaviest_first(missing)
+    assert sorted(sig for _, sig in order) == [(i,) for i in range(6)]  # once each
+    weights = [precompile.weight(d) for d, _ in order]
+    assert weights == sorted(weights, reverse=True)
+    assert order[0][0] is strips.fluid_rates_strips  # the strip loop (with its pair loop)
+
+
+_SHARE = r"""
+import json, sys
+import numba, numpy as np
+from sphflow import precompile
+from sphflow.core import cells, fields
+
+a = np.zeros(4, dtype=np.int64)
+f, ik = np.zeros((fields.NF, 4)), np.zeros((fields.NI, 4), dtype=np.int64)
+kernels = [(cells.counting_sort, (a, a, a, a)), (cells.sorted_keys_of, (a, a, a)),
+           (cells.band_bounds, (a, 2, 2, a)),
+           (cells.cell_keys, (f, ik, 0.0, cells.Grid.over(0.0, 0.0, 1.0, 1.0, 0.5), a))]
+missing = [(d, tuple(numba.typeof(x) for x in args)) for d, args in kernels]
+if sys.argv[1] == "share":
+    done = precompile.compile_on_processes(missing, [precompile._start_helper()])
+    print(json.dumps(done))
+else:  # a fresh process: every kernel loads from the cache
+    for d, sig in missing:
+        d.compile(sig)
+    print(json.dumps([sum(d.stats.cache_hits.values()) for d, _ in missing]))
+"""
+
+
+def test_a_helper_and_this_process_compile_the_missing_kernels_once_each(tmp_path):
+    """Both processes take kernels from one list (the helper its first as soon as it starts,
+    this process the next), and every kernel ends up in the cache."""
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "cache"))
+    done = [json.loads(subprocess.run([sys.executable, "-c", _SHARE, step], env=env, cwd=ROOT,
+                                      capture_output=True, text=True, timeout=300,
+                                      check=True).stdout.strip().splitlines()[-1])
+            for step in ("share", "load")]
+    compiled, hits = done
+    assert sum(compiled) == 4 and min(compiled) >= 1, compiled
+    assert hits == [1, 1, 1, 1]
 
 
 _RUN = r"""

@@ -80,16 +80,17 @@ def _depth_in_wedge(px, py, xk, yk, c, s, tanb, height):
     return min((by - abs(bx) * tanb) / math.sqrt(1.0 + tanb * tanb), height - by)
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def inside_wedge(x, y, kind, cell_start, grid, xk, yk, theta, tanb, height, margin, pad,
                  row_count, row_first):
     """(count, first sorted index or -1) of the fluid particles deeper than ``margin`` inside a
     wedge with keel (xk, yk), heel theta, deadrise tan(beta) = tanb and chine height
     ``height`` above the keel. Only the cells of the wedge's bounding box, widened by ``pad``
     (what a particle may have moved since the last cell sort ``cell_start``), are visited: the
-    work is the wedge's, not the tank's. ``row_count``, ``row_first`` (at least ``grid.ny``):
-    scratch, one row of cells each, summed in row order, so the result does not depend on the
-    thread count."""
+    work is the wedge's, not the tank's, and serial (a few percent of the particles, one
+    comparison each: a parallel loop would cost more to compile than it saves in a run).
+    ``row_count``, ``row_first`` (at least ``grid.ny``): scratch, one row of cells each, summed
+    in row order."""
     c = math.cos(theta)
     s = math.sin(theta)
     half = height / tanb  # the chines at (-half, height) and (half, height) in the body frame
@@ -100,7 +101,7 @@ def inside_wedge(x, y, kind, cell_start, grid, xk, yk, theta, tanb, height, marg
     cx0, cy0 = cell_of(x_lo, y_lo, grid)
     cx1, cy1 = cell_of(x_hi, y_hi, grid)
     nx = grid.nx
-    for r in nb.prange(cy1 - cy0 + 1):
+    for r in range(cy1 - cy0 + 1):
         row = (cy0 + r) * nx
         count = 0
         first = -1
@@ -121,13 +122,13 @@ def inside_wedge(x, y, kind, cell_start, grid, xk, yk, theta, tanb, height, marg
     return total, first
 
 
-@nb.njit(parallel=True, cache=True)
+@nb.njit(cache=True)
 def wedge_depths(x, y, xk, yk, theta, tanb, height, out):
     """``out[i]``: the depth of point i inside the wedge of ``inside_wedge`` (negative
-    outside)."""
+    outside); serial (for the analysis of snapshots)."""
     c = math.cos(theta)
     s = math.sin(theta)
-    for i in nb.prange(x.size):
+    for i in range(x.size):
         out[i] = _depth_in_wedge(x[i], y[i], xk, yk, c, s, tanb, height)
 
 

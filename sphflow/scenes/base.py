@@ -116,16 +116,31 @@ def wall_behind(surface, dx, layers, closed=False):
 def wall_count(surface, dx, layers, closed=False):
     """The number of particles ``wall_behind`` places, counted without placing them where no
     corner is sharper than 60 degrees on the wall's side (two arms at 60 degrees or more keep
-    their particles a spacing apart, so none are merged)."""
-    pts, edges = _outline(surface, closed)
-    nxt = np.roll(edges, -1, axis=0) if closed else edges[1:]
-    cur = edges if closed else edges[:-1]
-    cos_turn = np.sum(cur * nxt, axis=1) / (np.hypot(*cur.T) * np.hypot(*nxt.T))
-    towards_wall = cur[:, 0] * nxt[:, 1] - cur[:, 1] * nxt[:, 0] > 0.0
-    if np.any(towards_wall & (cos_turn < -0.5)):  # an inner angle under 60 degrees
+    their particles a spacing apart, so none are merged). The outline's geometry is worked out
+    once per outline (a scene's spacing search counts thousands of spacings)."""
+    pts, edges, geometry, sharp = _counted_outline(surface, closed)
+    if sharp:
         return wall_behind(surface, dx, layers, closed)[0].size
-    (_, _, spans), a0, tail = _layer_spans(pts, edges, dx, layers, closed)
+    (_, _, spans), a0, tail = _layer_spans(pts, edges, dx, layers, closed, geometry)
     return int(np.maximum(1, np.round(spans / dx - a0 - tail)).sum())
+
+
+_OUTLINES = {}  # (outline bytes, closed) -> what wall_count needs of it that dx does not change
+
+
+def _counted_outline(surface, closed):
+    pts, edges = _outline(surface, closed)
+    key = (pts.shape, pts.tobytes(), closed)
+    if key not in _OUTLINES:
+        nxt = np.roll(edges, -1, axis=0) if closed else edges[1:]
+        cur = edges if closed else edges[:-1]
+        cos_turn = np.sum(cur * nxt, axis=1) / (np.hypot(*cur.T) * np.hypot(*nxt.T))
+        towards_wall = cur[:, 0] * nxt[:, 1] - cur[:, 1] * nxt[:, 0] > 0.0
+        sharp = bool(np.any(towards_wall & (cos_turn < -0.5)))  # an inner angle under 60 deg
+        if len(_OUTLINES) > 64:
+            _OUTLINES.clear()
+        _OUTLINES[key] = (pts, edges, _outline_geometry(edges, closed), sharp)
+    return _OUTLINES[key]
 
 
 def _outline(surface, closed):
@@ -133,9 +148,10 @@ def _outline(surface, closed):
     return pts, (np.roll(pts, -1, axis=0) - pts) if closed else np.diff(pts, axis=0)
 
 
-def _layer_spans(pts, edges, dx, layers, closed):
-    """The corners and edge vectors of every layer, the edges' lengths (layers x edges) and
-    the offsets of their first particles and of their ends, in spacings."""
+def _outline_geometry(edges, closed):
+    """What the layers of an outline share whatever dx is: each corner's mitre (the corner's
+    move per unit depth), and the offsets of the edges' first particles and of their ends, in
+    spacings."""
     tangent = edges / np.hypot(edges[:, 0], edges[:, 1])[:, None]
     normal = np.column_stack([-tangent[:, 1], tangent[:, 0]])  # the wall side
     if closed:
@@ -144,6 +160,19 @@ def _layer_spans(pts, edges, dx, layers, closed):
         before = np.vstack([normal[:1], normal])  # an open end: its edge's normal alone
         after = np.vstack([normal, normal[-1:]])
     mitre = (before + after) / (1.0 + np.sum(before * after, axis=1))[:, None]
+    a0 = np.zeros(edges.shape[0])
+    tail = np.zeros(edges.shape[0])
+    if not closed:
+        a0[0] = 0.5  # an open start: the first particle half a spacing in
+        tail[-1] = -0.5  # an open end: the same
+    return mitre, a0, tail
+
+
+def _layer_spans(pts, edges, dx, layers, closed, geometry=None):
+    """The corners and edge vectors of every layer, the edges' lengths (layers x edges) and
+    the offsets of their first particles and of their ends, in spacings (``geometry``: the
+    outline's ``_outline_geometry``, when it is at hand)."""
+    mitre, a0, tail = geometry if geometry is not None else _outline_geometry(edges, closed)
     depth = (np.arange(layers) + 0.5) * dx
     corners = pts[None] + depth[:, None, None] * mitre[None]
     ends = np.roll(corners, -1, axis=1) if closed else corners[:, 1:]
@@ -151,11 +180,6 @@ def _layer_spans(pts, edges, dx, layers, closed):
     if np.any(np.sum(moved * edges[None], axis=2) <= 0.0):
         raise ValueError(f"a wall layer turns inside out: the body is thinner than {layers} "
                          f"layers of {dx:.3g} m")
-    a0 = np.zeros(edges.shape[0])
-    tail = np.zeros(edges.shape[0])
-    if not closed:
-        a0[0] = 0.5  # an open start: the first particle half a spacing in
-        tail[-1] = -0.5  # an open end: the same
     return (corners, moved, np.hypot(moved[..., 0], moved[..., 1])), a0, tail
 
 
