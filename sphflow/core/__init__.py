@@ -19,4 +19,10 @@ it per function):
   particles in the time loop; a pass done once a run, or over a few hundred points, is serial.
 - No numpy method or slice assignment on arrays where a loop does: their overloads compile
   their own helpers (``ndarray.max``: 0.6 s; ``a[:] = b``: 3 s, for its error message).
+- Processes that share the cache compile a kernel once between them (``compile_lock``): the
+  others wait for it and load it.
 """
+
+from .compile_lock import install as _install_compile_lock
+
+_install_compile_lock()  # one compilation of a kernel at a time across processes
