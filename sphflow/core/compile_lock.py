@@ -9,7 +9,8 @@ load what it wrote. A signature already compiled in the process takes no lock. T
 advisory ``flock``, released by the system when its holder dies; where there is none (no
 ``fcntl``, a read-only cache folder, a filesystem that refuses it) kernels compile as Numba
 compiles them, unlocked. A kernel's callees lock in their turn inside their caller's lock:
-the call graph has no cycle, so neither can the waits.
+the call graph has no cycle, so neither can the waits (and a lock this process holds already
+is not taken again).
 """
 
 import hashlib
@@ -22,21 +23,24 @@ except ImportError:  # no flock (Windows): unlocked
     fcntl = None
 
 PACKAGE = "sphflow."
+_HELD = set()  # the lock files this process holds (a recursive compilation takes none again)
 
 
 @contextmanager
 def held(dispatcher, args):
     """The lock of ``dispatcher`` for the argument types ``args``, held while the block runs
-    (or no lock where none can be taken)."""
-    handle = None
+    (or no lock where none can be taken, or where this process holds it already)."""
+    handle = path = None
     try:
         folder = os.path.join(dispatcher._cache.cache_path, "locks")
-        os.makedirs(folder, exist_ok=True)
         fn = dispatcher.py_func
         key = f"{fn.__module__}.{fn.__qualname__}{tuple(str(a) for a in args)}"
-        name = hashlib.sha1(key.encode()).hexdigest()[:20] + ".lock"
-        handle = open(os.path.join(folder, name), "a")
-        fcntl.flock(handle, fcntl.LOCK_EX)
+        path = os.path.join(folder, hashlib.sha1(key.encode()).hexdigest()[:20] + ".lock")
+        if path not in _HELD:  # a second flock of the same file here would wait for itself
+            os.makedirs(folder, exist_ok=True)
+            handle = open(path, "a")
+            fcntl.flock(handle, fcntl.LOCK_EX)
+            _HELD.add(path)
     except (OSError, AttributeError):  # no lock here: compile as Numba does
         if handle is not None:
             handle.close()
@@ -45,6 +49,7 @@ def held(dispatcher, args):
         yield
     finally:
         if handle is not None:
+            _HELD.discard(path)
             handle.close()  # closing releases the flock
 
 

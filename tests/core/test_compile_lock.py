@@ -48,3 +48,20 @@ def test_a_kernel_another_process_is_compiling_is_waited_for_and_loaded(tmp_path
     assert holder.returncode == 0 and other.returncode == 0, other.stderr[-2000:]
     assert json.loads(other.stdout.strip().splitlines()[-1]) == [1, 0]  # loaded, not compiled
     assert json.loads(held_out.strip().splitlines()[-1]) == [0, 1]  # the holder compiled it
+
+
+def test_a_lock_this_process_holds_is_not_taken_again():
+    """Inside its own lock (a recursive compilation) the same kernel and types pass straight
+    through: a second flock of the file here would wait for itself."""
+    import numba
+    import numpy as np
+
+    from sphflow.core import cells
+
+    a = np.zeros(4, dtype=np.int64)
+    sig = tuple(numba.typeof(x) for x in (a, a, a, a))
+    with compile_lock.held(cells.counting_sort, sig):
+        assert len(compile_lock._HELD) == 1
+        with compile_lock.held(cells.counting_sort, sig):  # returns at once
+            assert len(compile_lock._HELD) == 1
+    assert not compile_lock._HELD
