@@ -259,7 +259,7 @@ class Wedge(TankScene):
         z / (V t)), the last two (record, station) from keel to chine."""
         V = self.v0
         tau = np.asarray(surface["time"]) - self.t_contact
-        t_chine = 0.5 * self.breadth * 2.0 * math.tan(self.beta) / (math.pi * V)
+        t_chine = theory.chine_wetting_depth(self.breadth, self.deadrise, theory.WAGNER) / V
         rows = np.flatnonzero((V * tau >= 10.0 * dx) & (tau <= 0.8 * t_chine))
         p, z = both_sides(surface, rows)
         return tau[rows], p / (0.5 * rho0 * V * V), z / (V * tau[rows])[:, None]
