@@ -150,7 +150,14 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
     to both particles (to fluid ones only). Particle i's partners are the later particles of
     its own cell and the ``reach`` cells to its right (one run of the sorted order), then the
     cells cx - reach .. cx + reach of each of the ``reach`` rows above, in that order. With
-    ``shifting`` the pairs' concentration terms go into ``conc`` too."""
+    ``shifting`` the pairs' concentration terms go into ``conc`` too.
+
+    Particle i's sums stay in locals across its partners and are stored once after them: no
+    partner is i, so they are the same additions in the same order, bitwise. The pair's body is
+    written twice, once per run (the own row, the rows above): one loop over the rows with the
+    body once, its first run starting at i + 1, measured 5% slower on Yettou's large wedge, and
+    the body as a helper returning i's sums 1.7-2 times slower (record, "compile time and the
+    test suite"). Keep the two copies the same."""
     kind = ik[KIND]
     x = f[X]
     y = f[Y]
@@ -168,6 +175,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
             x_lo = max(cx - reach, 0)
             x_hi = min(cx + reach, ncx - 1) + 1
             y_hi = min(cy + reach + 1, ncy)
+            right_end = cell_start[row + x_hi]
             for i in range(cell_start[c], cell_start[c + 1]):
                 ki = kind[i]
                 xi = x[i]
@@ -178,12 +186,77 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                 pri = pr[i]
                 tri = tr[i]
                 mi = m[i]
-                for ry in range(cy, y_hi):
-                    if ry == cy:  # the rest of its own row: one run of the sorted order
-                        j0 = i + 1
-                    else:
-                        j0 = cell_start[ry * ncx + x_lo]
-                    for j in range(j0, cell_start[ry * ncx + x_hi]):
+                axi = f[AX, i]
+                ayi = f[AY, i]
+                drhoi = f[DRHO, i]
+                mui = w[VMAX_MU, i]
+                if shifting:
+                    c0i = conc[0, i]
+                    c1i = conc[1, i]
+                    c2i = conc[2, i]
+                    walli = conc[WALL_ROW, i]
+                for j in range(i + 1, right_end):
+                    kj = kind[j]
+                    if ki != FLUID and kj != FLUID:
+                        continue
+                    dx = xi - x[j]
+                    dy = yi - y[j]
+                    r2 = dx * dx + dy * dy
+                    if r2 >= lc.supp2:
+                        continue
+                    rhoj = rho[j]
+                    both = ki == FLUID and kj == FLUID
+                    # the pair's wall or body particle (kind FLUID for two fluid particles)
+                    kw = kj if ki == FLUID else ki
+                    xw = x[j] if ki == FLUID else xi
+                    yw = y[j] if ki == FLUID else yi
+                    fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy,
+                                                      ui - u[j], vi - v[j], pri, pr[j], rhoi,
+                                                      rhoj, tri, tr[j], kw, xw, yw, lc)
+                    mj = m[j]
+                    gx = coef * fij * dx
+                    gy = coef * fij * dy
+                    dr = fij * vdotr
+                    # the largest approach is kept by max() (select mu if mu > the slot's
+                    # value, else the value: bitwise the rule ``if mu > slot: slot = mu``),
+                    # so its store is unconditional: as a branch it was mispredicted so
+                    # often that the loop took 15-18% longer (RESULTS, "One branch in the
+                    # pair loop")
+                    if ki == FLUID:
+                        axi -= mj * gx
+                        ayi -= mj * gy
+                        drhoi += mj * dr
+                        mui = max(mui, mu)
+                    if kj == FLUID:
+                        f[AX, j] += mi * gx
+                        f[AY, j] += mi * gy
+                        f[DRHO, j] += mi * dr
+                        w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
+                    if use_delta:
+                        if both:
+                            g = lc.diff * fij * r2 / (r2 + lc.eta2)
+                            drho = rhoj - rhoi - lc.hydro * dy
+                            drhoi -= g * drho * mj / rhoj
+                            f[DRHO, j] -= g * (-drho) * mi / rhoi
+                    if shifting:
+                        a, d = concentration_weight(kernel, r2, fij, lc)
+                        if ki == FLUID:
+                            volj = mj / rhoj
+                            c0i += a * volj * dx
+                            c1i += a * volj * dy
+                            c2i -= d * volj
+                        if kj == FLUID:
+                            voli = mi / rhoi
+                            conc[0, j] -= a * voli * dx
+                            conc[1, j] -= a * voli * dy
+                            conc[2, j] -= d * voli
+                        if not both:  # a wall or body particle in the fluid one's support
+                            if ki == FLUID:
+                                walli = 1.0
+                            else:
+                                conc[WALL_ROW, j] = 1.0
+                for ry in range(cy + 1, y_hi):
+                    for j in range(cell_start[ry * ncx + x_lo], cell_start[ry * ncx + x_hi]):
                         kj = kind[j]
                         if ki != FLUID and kj != FLUID:
                             continue
@@ -211,10 +284,10 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                         # often that the loop took 15-18% longer (RESULTS, "One branch in the
                         # pair loop")
                         if ki == FLUID:
-                            f[AX, i] -= mj * gx
-                            f[AY, i] -= mj * gy
-                            f[DRHO, i] += mj * dr
-                            w[VMAX_MU, i] = max(w[VMAX_MU, i], mu)
+                            axi -= mj * gx
+                            ayi -= mj * gy
+                            drhoi += mj * dr
+                            mui = max(mui, mu)
                         if kj == FLUID:
                             f[AX, j] += mi * gx
                             f[AY, j] += mi * gy
@@ -224,22 +297,35 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                             if both:
                                 g = lc.diff * fij * r2 / (r2 + lc.eta2)
                                 drho = rhoj - rhoi - lc.hydro * dy
-                                f[DRHO, i] -= g * drho * mj / rhoj
+                                drhoi -= g * drho * mj / rhoj
                                 f[DRHO, j] -= g * (-drho) * mi / rhoi
                         if shifting:
                             a, d = concentration_weight(kernel, r2, fij, lc)
                             if ki == FLUID:
                                 volj = mj / rhoj
-                                conc[0, i] += a * volj * dx
-                                conc[1, i] += a * volj * dy
-                                conc[2, i] -= d * volj
+                                c0i += a * volj * dx
+                                c1i += a * volj * dy
+                                c2i -= d * volj
                             if kj == FLUID:
                                 voli = mi / rhoi
                                 conc[0, j] -= a * voli * dx
                                 conc[1, j] -= a * voli * dy
                                 conc[2, j] -= d * voli
                             if not both:  # a wall or body particle in the fluid one's support
-                                conc[WALL_ROW, i if ki == FLUID else j] = 1.0
+                                if ki == FLUID:
+                                    walli = 1.0
+                                else:
+                                    conc[WALL_ROW, j] = 1.0
+                if ki == FLUID:
+                    f[AX, i] = axi
+                    f[AY, i] = ayi
+                    f[DRHO, i] = drhoi
+                    w[VMAX_MU, i] = mui
+                    if shifting:
+                        conc[0, i] = c0i
+                        conc[1, i] = c1i
+                        conc[2, i] = c2i
+                        conc[WALL_ROW, i] = walli
 
 
 @nb.njit(parallel=True, cache=True)

@@ -181,3 +181,26 @@ def test_band_parallel_sort_leaves_the_run_bitwise_unchanged(monkeypatch):
             st.step(st.next_dt())
         out.append(st.f.copy())
     np.testing.assert_array_equal(out[0], out[1])
+
+
+def test_the_pair_loops_two_copies_of_the_pair_body_are_the_same():
+    """``_cell_block`` writes the pair's body twice (the own row's run, the rows above: one
+    body in one loop measured slower); an edit to one copy alone would make the two runs of a
+    particle's partners compute different physics."""
+    import inspect
+    import textwrap
+
+    from sphflow.core.strips import _cell_block
+
+    src = inspect.getsource(_cell_block.py_func)
+    own = src.index("for j in range(i + 1, right_end):")
+    above = src.index("for ry in range(cy + 1, y_hi):")
+    store = src.index("if ki == FLUID:\n", src.index("conc[WALL_ROW, j] = 1.0", above))
+
+    def body(text):
+        return textwrap.dedent(text.split(":\n", 1)[1])
+
+    first = body(src[own:above])
+    second = body(src[above:store].split("\n", 1)[1])
+    assert "pair_terms(" in first and first.count("\n") > 40
+    assert first.strip() == second.strip()
