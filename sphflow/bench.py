@@ -227,7 +227,7 @@ def _counts(key, text, least, many=True):
 def _check(args, sizes, parallels):
     """Every other option of the command line, before anything is built or timed: step
     counts, each case's config (scene, size, strategy, --set) and the CSV path."""
-    from .preflight import UsageError, check_command_line, check_writable
+    from .preflight import UsageError, check_command_line, check_writable_file
 
     for key in ("steps", "repeats", "warmup"):
         _counts(f"--{key}", str(getattr(args, key)), 0 if key == "warmup" else 1, many=False)
@@ -238,7 +238,7 @@ def _check(args, sizes, parallels):
             check_command_line(case_overrides(args.scene, size, par, args.set),
                                multirun=False, output=False)
     if args.csv:
-        check_writable("--csv", args.csv)
+        check_writable_file("--csv", args.csv)
 
 
 def _print_row(row, columns):

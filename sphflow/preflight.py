@@ -127,22 +127,39 @@ def check_command_line(overrides, multirun, output=True):
         raise UsageError(str(err)) from None
 
 
-def check_writable(key, path):
-    """Refuse an output place that cannot hold files: its nearest existing folder must take
-    a file (tried for real; permission bits alone say nothing to root)."""
+def _takes_a_file(folder):
+    """Raise OSError unless the nearest existing folder of ``folder`` takes a file (tried for
+    real; permission bits alone say nothing to root)."""
     import tempfile
 
-    probe = Path(path).absolute()
+    probe = Path(folder).absolute()
     while not probe.exists():
         probe = probe.parent
+    if not probe.is_dir():
+        raise NotADirectoryError(f"{probe} is a file")
+    with tempfile.TemporaryFile(dir=probe):
+        pass
+
+
+def check_writable(key, path):
+    """Refuse an output folder that cannot hold files."""
     try:
-        if not probe.is_dir():
-            raise NotADirectoryError(f"{probe} is a file")
-        with tempfile.TemporaryFile(dir=probe):
-            pass
+        _takes_a_file(path)
     except OSError as err:
         raise UsageError(f"{key}={path!r} cannot be written ({err.strerror or err}); choose a "
                          "writable directory") from None
+
+
+def check_writable_file(key, path):
+    """Refuse a file to write that cannot be: a folder of that name, or one in a place that
+    cannot take a file. An existing file is fine (it is replaced)."""
+    if Path(path).is_dir():
+        raise UsageError(f"{key}={path!r} is a folder; name a file to write")
+    try:
+        _takes_a_file(Path(path).absolute().parent)
+    except OSError as err:
+        raise UsageError(f"{key}={path!r} cannot be written ({err.strerror or err}); choose a "
+                         "file in a writable directory") from None
 
 
 def _explain(err, parsed):

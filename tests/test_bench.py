@@ -107,3 +107,16 @@ def test_bench_sizes_numbas_thread_pool_before_anything_imports_numba(tmp_path):
     assert done.returncode == 0, done.stderr[-2000:]
     rows = list(csv.DictReader((tmp_path / "b.csv").open()))
     assert [r["threads"] for r in rows] == ["1", str(threads)]
+
+
+def test_bench_csv_replaces_an_existing_file_and_refuses_a_folder(tmp_path, capsys):
+    out = tmp_path / "bench.csv"
+    out.write_text("an older table\n")
+    argv = ["--scene", "hydrostatic", "--sizes", "tiny", "--threads", "1", "--parallel",
+            "strips", "--steps", "1", "--warmup", "0", "--repeats", "1"]
+    assert main([*argv, "--csv", str(out)]) == 0
+    assert len(list(csv.DictReader(out.open()))) == 1
+    capsys.readouterr()
+    assert main([*argv, "--csv", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "--csv" in err and "is a folder" in err
