@@ -136,10 +136,18 @@ def pair_loop(c):
     of mu_ij, the viscosity factor alpha c0 h (alpha c0 mu_ij = visc (v_ij . x_ij) /
     (r^2 + eta^2)), the density-diffusion factor 2 delta h c0, d rho^H / d(depth) =
     -rho0 gy / c0^2, 1/W(dx) and the walls' viscosity factor alpha_wall c0 h."""
-    h = c.h
+    return pair_loop_at(c, c.h)
+
+
+@nb.njit(inline="always", cache=True)
+def pair_loop_at(c, h):
+    """``pair_loop`` at the smoothing length h (a pair's, with a smoothing length per
+    particle): 1/W(dx) scaled by (h / c.h)^2, a 2D kernel's value at a fixed r / h going as
+    1/h^2. At h = c.h every field is bitwise ``pair_loop``'s."""
+    ratio = h / c.h
     return PairLoop(h, 1.0 / h, (SUPPORT * h) ** 2, 0.01 * h * h, c.alpha * c.c0 * h,
-                    2.0 * c.delta * h * c.c0, -c.rho0 * c.gy / (c.c0 * c.c0), c.inv_wdx,
-                    c.alpha_wall * c.c0 * h, c.wx0, c.wx1, c.wy0)
+                    2.0 * c.delta * h * c.c0, -c.rho0 * c.gy / (c.c0 * c.c0),
+                    c.inv_wdx * (ratio * ratio), c.alpha_wall * c.c0 * h, c.wx0, c.wx1, c.wy0)
 
 
 @nb.njit(parallel=True, cache=True)
@@ -221,15 +229,20 @@ def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
 
 
 @nb.njit(parallel=True, cache=True)
-def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting, conc):
+def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting, conc,
+                varh, hs):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours);
     with ``shifting``, its concentration sums too (``conc[0:3]``) and whether a wall or body
-    particle is within its support (``conc[WALL_ROW]``)."""
+    particle is within its support (``conc[WALL_ROW]``). With ``varh`` (a literal) each
+    particle has its own smoothing length, ``hs`` in the sorted order, and a pair takes the
+    mean of its two (``core.multires``; the grid's cells must hold the largest support);
+    without it ``hs`` is not read."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
     shifting = nb.literally(shifting)
+    varh = nb.literally(varh)
     x = f[X]
     y = f[Y]
     u = f[U]
@@ -240,7 +253,6 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
     pr = w[PR]
     tr = w[TR]
     lc = pair_loop(c)
-    supp2 = lc.supp2
     for i in nb.prange(x.size):
         if kind[i] != FLUID:
             continue
@@ -251,6 +263,7 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
         rhoi = rho[i]
         pri = pr[i]
         tri = tr[i]
+        hi = hs[i] if varh else 0.0
         cx, cy = cell_of(xi, yi, grid)
         ax = 0.0
         ay = 0.0
@@ -267,11 +280,15 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
                 dx = xi - x[j]
                 dy = yi - y[j]
                 r2 = dx * dx + dy * dy
-                if r2 >= supp2:
+                if varh:  # the pair's constants at the mean of the two smoothing lengths
+                    lp = pair_loop_at(c, 0.5 * (hi + hs[j]))
+                else:
+                    lp = lc
+                if r2 >= lp.supp2:
                     continue
                 fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy, ui - u[j],
                                                   vi - v[j], pri, pr[j], rhoi, rho[j], tri,
-                                                  tr[j], kind[j], x[j], y[j], lc)
+                                                  tr[j], kind[j], x[j], y[j], lp)
                 mj = m[j]
                 mf = mj * fij
                 dr += mf * vdotr
@@ -281,10 +298,10 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
                 ay -= coef * mf * dy
                 if use_delta:
                     if kind[j] == FLUID:
-                        drho = rho[j] - rhoi - lc.hydro * dy
-                        dr -= lc.diff * drho * fij * r2 / (r2 + lc.eta2) * mj / rho[j]
+                        drho = rho[j] - rhoi - lp.hydro * dy
+                        dr -= lp.diff * drho * fij * r2 / (r2 + lp.eta2) * mj / rho[j]
                 if shifting:
-                    a, d = concentration_weight(kernel, r2, fij, lc)
+                    a, d = concentration_weight(kernel, r2, fij, lp)
                     volj = mj / rho[j]
                     cgx += a * volj * dx
                     cgy += a * volj * dy

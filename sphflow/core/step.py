@@ -176,10 +176,12 @@ class Stepper:
             self._rate_extra = (rows, cols, orders, counts, weights, cuts)
             kernel = strips.fluid_rates_blocks
         else:
-            self._rate_extra = ()
+            self._rate_extra = (False, np.zeros(1))  # no smoothing length per particle
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
         literals = ("kernel", "use_delta", "tensile", "walls", "shifting")
+        if kernel is rates.fluid_rates:
+            literals += ("varh",)
         self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
                                        literals)
         self._fluid_rates_shifting = None  # the half step's loop, with the shifting's sums

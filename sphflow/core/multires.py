@@ -1,0 +1,35 @@
+"""Particles of their own size (issue 32's first piece): a smoothing length per particle.
+
+A pair (i, j) of particles with smoothing lengths h_i and h_j uses their mean,
+h_ij = (h_i + h_j) / 2, for everything in the pair that depends on h (``rates.pair_loop_at``):
+the kernel and its gradient, the support 2 h_ij, the eta^2 = 0.01 h_ij^2 and the h of mu_ij,
+the viscosity's and the density diffusion's factors (alpha c0 h_ij, 2 delta h_ij c0) and the
+tensile correction's and the shifting's 1/W(dx_ij) = (h_ij / h)^2 / W(dx) (in 2D a kernel's
+value at a fixed r / h goes as 1/h^2). The mean is symmetric, so a pair's terms are the same
+seen from both of its particles and its forces are equal and opposite: momentum is conserved
+to round-off. (Oger et al. 2006 ran wedge entries with a variable smoothing length and this
+mean.)
+
+Built: the gather pair loop's form (``rates.fluid_rates`` with the literal ``varh`` and the
+particles' ``hs``; with every h_i equal to the run's h it gives bitwise the uniform loop's
+rates), and ``smoothing_lengths``. The cell grid must then be that of the largest support.
+
+Not built yet (issue 32): the strip and block loops' form, the walls' pressure, the shifting's
+distances, the body's and the time step's per-particle forms, the stepper's and the config's
+switch (``refine.*``), a layout of several spacings and a neighbour search that spares fine
+particles the coarse cells.
+"""
+
+import numba as nb
+
+from .fields import M
+
+
+@nb.njit(parallel=True, cache=True)
+def smoothing_lengths(f, hdx, rho0, hs):
+    """Each particle's smoothing length from its mass: h_i = hdx sqrt(m_i / rho0), its
+    spacing in 2D being sqrt(m_i / rho0) (its area at the rest density), which it carries
+    through every sort with its mass."""
+    m = f[M]
+    for i in nb.prange(m.size):
+        hs[i] = hdx * (m[i] / rho0) ** 0.5

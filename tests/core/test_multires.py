@@ -1,0 +1,96 @@
+"""A smoothing length per particle (``core.multires``, the gather loop's ``varh`` form)."""
+
+import numpy as np
+import pytest
+
+from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, VMAX_MU
+from sphflow.core.multires import smoothing_lengths
+from sphflow.core.rates import fluid_rates
+from sphflow.core.step import specialise
+from tests.helpers import DX, cloud, same_on_thread_counts
+
+LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting", "varh")
+
+
+def _rates(st, hs, shifting=False):
+    """(AX, AY, DRHO, VMAX_MU) of the stepper's fluid at its current state, with the
+    particles' smoothing lengths ``hs`` (in its sorted order) through the varh form."""
+    from sphflow.core import rates
+
+    rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
+    st._wall_pressure(*st._wall_args())
+    args = st._rate_args(shifting) + (True, hs)
+    specialise(fluid_rates, args, LITERALS)(*args)
+    return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
+
+
+def _uniform_rates(st, shifting=False):
+    st.compute_rates(shifting)
+    return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
+
+
+@pytest.mark.parametrize("tensile, shifting, wall_viscosity",
+                         [(0.0, False, "full"), (0.2, True, "own"), (0.0, False, "slip")])
+def test_equal_smoothing_lengths_give_bitwise_the_uniform_loops_rates(tensile, shifting,
+                                                                      wall_viscosity):
+    st = cloud(wall_layers=3, delta=0.1, gy=-9.81, tensile=tensile, wall_alpha=0.05,
+               wall_viscosity=wall_viscosity, shifting=0.5 if shifting else 0.0)
+    st.sort()
+    uniform = _uniform_rates(st, shifting)
+    varh = _rates(st, np.full(st.n, st.params.h), shifting)
+    for a, b in zip(uniform, varh):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_a_run_at_a_smaller_h_is_the_uniform_loop_at_that_h():
+    """Every particle at h' < h (the grid's cells still of the run's h) gives the rates of a
+    run whose h is h', to round-off (the candidates come in another order; the tensile and
+    shifting's 1/W(dx) scaled, not recomputed)."""
+    small = 1.1 * DX
+    st = cloud(seed=3, delta=0.1, h=1.4 * DX)  # no walls: their pressure takes the run's h
+    ref = cloud(seed=3, delta=0.1, h=small)
+    st.sort()
+    ref.sort()
+    got = _rates(st, np.full(st.n, small))
+    want = _uniform_rates(ref)
+    pid_st, pid_ref = st.ik[1], ref.ik[1]
+    back = np.argsort(pid_st)[pid_ref]  # st's slot of each of ref's particles
+    fluid = ref.ik[KIND] == FLUID
+    for a, b in zip(got, want):
+        np.testing.assert_allclose(a[back][fluid], b[fluid], rtol=1e-10, atol=1e-9)
+    # and the smoothing length matters: the run's own h gives other rates
+    assert not np.allclose(_uniform_rates(st)[0][back][fluid], want[0][fluid], rtol=1e-3)
+
+
+def _two_sizes(seed=5):
+    """A fluid-only cloud whose particles have smoothing lengths between 0.55 and 1 of the
+    grid's h, at random, and the pair forces' total."""
+    st = cloud(n_side=16, seed=seed, delta=0.1, alpha=0.2, h=2.0 * DX)
+    st.sort()
+    rng = np.random.default_rng(seed)
+    hs = st.params.h * rng.uniform(0.55, 1.0, st.n)
+    return st, hs
+
+
+def test_pair_forces_of_particles_of_two_sizes_are_equal_and_opposite():
+    st, hs = _two_sizes()
+    ax, ay, _, _ = _rates(st, hs)
+    m = st.f[M]
+    fx, fy = m * ax, m * ay  # no gravity, no walls: the forces are the pairs' alone
+    scale = np.abs(fx).sum() + np.abs(fy).sum()
+    assert scale > 0
+    assert abs(fx.sum()) < 1e-12 * scale and abs(fy.sum()) < 1e-12 * scale
+    # and the sizes are used: equal ones give other forces
+    assert not np.allclose(_rates(st, np.full(st.n, st.params.h))[0], ax, rtol=1e-3)
+
+
+def test_rates_of_two_sizes_are_bitwise_the_same_on_any_thread_count():
+    st, hs = _two_sizes(seed=6)
+    same_on_thread_counts(lambda: _rates(st, hs))
+
+
+def test_smoothing_lengths_follow_the_mass():
+    st = cloud(seed=1)
+    hs = np.zeros(st.n)
+    smoothing_lengths(st.f, 1.3, 1000.0, hs)
+    np.testing.assert_allclose(hs, 1.3 * np.sqrt(st.f[M] / 1000.0), rtol=1e-15)
