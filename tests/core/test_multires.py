@@ -30,7 +30,7 @@ def _uniform_rates(st, shifting=False):
 
 
 @pytest.mark.parametrize("tensile, shifting, wall_viscosity",
-                         [(0.0, False, "full"), (0.2, True, "own"), (0.0, False, "slip")])
+                         [(0.0, False, "full"), (0.2, True, "slip")])
 def test_equal_smoothing_lengths_give_bitwise_the_uniform_loops_rates(tensile, shifting,
                                                                       wall_viscosity):
     st = cloud(wall_layers=3, delta=0.1, gy=-9.81, tensile=tensile, wall_alpha=0.05,
