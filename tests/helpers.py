@@ -28,12 +28,12 @@ def params(dx=DX, **overrides):
 
 
 def cloud(n_side=14, seed=0, wall_layers=0, jitter=0.2, speed=0.3, rho_spread=(-0.01, 0.01),
-          body=None, body_speed=-1.0, head_room=0.05, **param_overrides):
+          body=None, body_speed=-1.0, head_room=0.05, own_h=False, **param_overrides):
     """A stepper over a jittered square of n_side x n_side fluid particles (spacing DX) with
     random velocities and densities, ``wall_layers`` rows of wall beneath it and, with
     ``body="prescribed" | "heave" | "planar"``, a 4 x 3 rigid body just above it moving at
-    ``body_speed`` (m/s, up positive). Returns the stepper (its ``body`` attribute holds the
-    body, if any)."""
+    ``body_speed`` (m/s, up positive); ``own_h``: the stepper's smoothing length per particle.
+    Returns the stepper (its ``body`` attribute holds the body, if any)."""
     rng = np.random.default_rng(seed)
     dx = DX
     ix, iy = np.meshgrid(np.arange(n_side), np.arange(n_side))
@@ -63,7 +63,7 @@ def cloud(n_side=14, seed=0, wall_layers=0, jitter=0.2, speed=0.3, rho_spread=(-
     box = (-0.05, -0.05, n_side * dx + 0.05, top)
     # the walls are a floor: the inside of the "tank" is y >= 0 (for free-slip walls)
     return Stepper(x, y, u, v, rho, rho * dx * dx, kind, box, params(**param_overrides),
-                   body=rigid, container=(-1.0, 1.0, 0.0))
+                   body=rigid, container=(-1.0, 1.0, 0.0), own_h=own_h)
 
 
 def scene(name, *overrides):

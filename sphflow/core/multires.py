@@ -12,12 +12,15 @@ mean.)
 
 Built: the gather pair loop's form (``rates.fluid_rates`` with the literal ``varh`` and the
 particles' ``hs``; with every h_i equal to the run's h it gives bitwise the uniform loop's
-rates), and ``smoothing_lengths``. The cell grid must then be that of the largest support.
+rates), ``smoothing_lengths``, and the stepper's option (``Stepper(..., own_h=True)``: the
+h's after every sort, the time step from the smallest; the cell grid of params.h, the
+largest). Measured: an abrupt change of size stirs a still tank (docs/record,
+"variable resolution").
 
 Not built yet (issue 32): the strip and block loops' form, the walls' pressure, the shifting's
-distances, the body's and the time step's per-particle forms, the stepper's and the config's
-switch (``refine.*``), a layout of several spacings and a neighbour search that spares fine
-particles the coarse cells.
+distances, the body's per-particle form, the config's switch (``refine.*``), a transition band
+or grading, a layout of several spacings and a neighbour search that spares fine particles
+the coarse cells.
 """
 
 import numba as nb

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from . import cells, integrate, probe, rates, rehearsal, shifting, strips
+from . import cells, integrate, multires, probe, rates, rehearsal, shifting, strips
 from .eos import tait_b
 from .fields import (KIND, M, NF, NI, NW, P, PID, REORDER_HALF, REORDER_STEP, RHO, U, V, X,
                      X0, Y, Y0)
@@ -95,11 +95,14 @@ class Stepper:
     corrector; two force evaluations a step) with adaptive dt.
 
     Particles are stored in cell order; ``pid`` maps each sorted slot to the particle's
-    original index, and ``snapshot`` returns fields in the original order.
+    original index, and ``snapshot`` returns fields in the original order. With ``own_h``
+    each particle has a smoothing length of its own, from its mass (``core.multires``:
+    params.h is then the largest and params.dx its spacing; the time step takes the
+    smallest); built for the gather loop without shifting or a body, not yet a config key.
     """
 
     def __init__(self, x, y, u, v, rho, m, kind, box, params: Params, body=None,
-                 container=None):
+                 container=None, own_h=False):
         n = x.size
         self.n = n
         self.params = params
@@ -148,6 +151,16 @@ class Stepper:
             h=params.h, c0=params.c0, rho0=params.rho0, b=params.b, alpha=params.alpha,
             delta=params.delta, gx=params.gx, gy=params.gy, eps=params.tensile,
             inv_wdx=self.inv_wdx, alpha_wall=params.wall_alpha, wx0=wx0, wx1=wx1, wy0=wy0)
+        # with ``own_h`` each particle has a smoothing length of its own, from its mass
+        # (``core.multires``; params.h is then the largest, params.dx its spacing)
+        self.hs = None
+        self.h_min = params.h  # the time step's h
+        if own_h:
+            if params.parallel != "gather" or self.use_shifting or body is not None:
+                raise ValueError("a smoothing length per particle is built for the gather "
+                                 "loop without shifting and without a body (issue 32)")
+            self.hs = np.zeros(n)
+            self.h_min = params.h / params.dx * float(np.sqrt(np.min(m) / params.rho0))
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
@@ -176,7 +189,7 @@ class Stepper:
             self._rate_extra = (rows, cols, orders, counts, weights, cuts)
             kernel = strips.fluid_rates_blocks
         else:
-            self._rate_extra = (False, np.zeros(1))  # no smoothing length per particle
+            self._rate_extra = (False, np.zeros(1)) if self.hs is None else (True, self.hs)
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
         literals = ("kernel", "use_delta", "tensile", "walls", "shifting")
@@ -228,6 +241,9 @@ class Stepper:
         integrate.reorder(self.order, self.f, self.f_tmp, self.ik, self.ik_tmp, rows, dt)
         self.f, self.f_tmp = self.f_tmp, self.f
         self.ik, self.ik_tmp = self.ik_tmp, self.ik
+        if self.hs is not None:  # the smoothing lengths in the new order (from the masses)
+            p = self.params
+            multires.smoothing_lengths(self.f, p.h / p.dx, p.rho0, self.hs)
 
     def sort_by_bands(self, bands):
         """The parallel sort of ``keys`` from the previous order ``cell_start_old`` into
@@ -282,9 +298,9 @@ class Stepper:
         p = self.params
         vmax, amax, mumax = self.limits
         speed = mumax if p.cfl_speed == "relative" else max(vmax, mumax)
-        dt = p.h / (p.c0 + speed)
+        dt = self.h_min / (p.c0 + speed)
         if amax > 0.0:
-            dt = min(dt, np.sqrt(p.h / amax))
+            dt = min(dt, np.sqrt(self.h_min / amax))
         return p.cfl * dt
 
     def step(self, dt):

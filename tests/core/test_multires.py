@@ -94,3 +94,31 @@ def test_smoothing_lengths_follow_the_mass():
     hs = np.zeros(st.n)
     smoothing_lengths(st.f, 1.3, 1000.0, hs)
     np.testing.assert_allclose(hs, 1.3 * np.sqrt(st.f[M] / 1000.0), rtol=1e-15)
+
+
+def test_a_stepper_with_its_own_h_keeps_each_particles_h_through_the_sorts():
+    """Two sizes of particle: after every sort the smoothing lengths are those of the masses in
+    the new order, and the time step is set by the smallest."""
+    from tests.helpers import params
+    from sphflow.core.step import Stepper
+
+    rng = np.random.default_rng(2)
+    n = 300
+    x, y = rng.uniform(0.0, 0.2, n), rng.uniform(0.0, 0.2, n)
+    fine = rng.uniform(size=n) < 0.5
+    m = np.where(fine, 1000.0 * (DX / 2) ** 2, 1000.0 * DX * DX)
+    st = Stepper(x, y, rng.normal(0, 0.1, n), rng.normal(0, 0.1, n), np.full(n, 1000.0), m,
+                 np.zeros(n, dtype=np.int8), (-0.05, -0.05, 0.25, 0.25), params(),
+                 own_h=True)
+    st.prepare()
+    for _ in range(3):
+        st.step(st.next_dt())
+        np.testing.assert_allclose(st.hs, 1.3 * np.sqrt(st.f[M] / 1000.0), rtol=1e-14)
+    assert st.h_min == pytest.approx(1.3 * DX / 2, rel=1e-14)
+    assert len(set(np.round(st.hs / DX, 6))) == 2
+
+
+@pytest.mark.parametrize("override", [{"parallel": "strips"}, {"shifting": 0.5}])
+def test_own_h_is_refused_where_it_is_not_built(override):
+    with pytest.raises(ValueError, match="issue 32"):
+        cloud(own_h=True, **override)

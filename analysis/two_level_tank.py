@@ -1,0 +1,121 @@
+"""Does water at rest stay at rest across a change of particle size? A hydrostatic tank whose
+lower half has particles of half the spacing (the gather loop with a smoothing length per
+particle, ``core.multires``), against the same tank uniformly coarse and uniformly fine.
+
+    python analysis/two_level_tank.py --dx 0.01 --t-end 0.5
+
+For each tank: the largest fluid speed over the last half of the run in units of
+sqrt(g D), the bottom row's mean pressure against rho0 g D, the fine particles that moved
+more than a coarse spacing, and the loop's seconds. Walls are coarse everywhere (three layers).
+"""
+
+import argparse
+import math
+import time
+
+import numpy as np
+
+G = 9.81
+RHO0 = 1000.0
+HDX = 1.3
+
+
+def tank(dx, width, depth, fine_below=None):
+    """Particles (x, y, m, kind) of a tank ``width`` x ``depth`` at spacing dx, the rows below
+    ``fine_below`` at dx / 2; three coarse wall layers under and beside it."""
+    from sphflow.core.fields import FLUID, WALL
+
+    xs, ys, ms = [], [], []
+
+    def lattice(x0, x1, y0, y1, d):
+        gx, gy = np.meshgrid(np.arange(x0 + d / 2, x1, d), np.arange(y0 + d / 2, y1, d))
+        xs.append(gx.ravel())
+        ys.append(gy.ravel())
+        ms.append(np.full(gx.size, RHO0 * d * d))
+
+    if fine_below is None:
+        lattice(0.0, width, 0.0, depth, dx)
+    else:
+        lattice(0.0, width, 0.0, fine_below, dx / 2)
+        lattice(0.0, width, fine_below, depth, dx)
+    n_fluid = sum(a.size for a in xs)
+    for layer in range(3):  # floor and side walls, coarse
+        off = (layer + 0.5) * dx
+        wx = np.arange(-3 * dx + dx / 2, width + 3 * dx, dx)
+        xs.append(wx)
+        ys.append(np.full(wx.size, -off))
+        wy = np.arange(dx / 2, depth + 4 * dx, dx)
+        xs.append(np.concatenate([np.full(wy.size, -off), np.full(wy.size, width + off)]))
+        ys.append(np.concatenate([wy, wy]))
+    x, y = np.concatenate(xs), np.concatenate(ys)
+    m = np.concatenate(ms + [np.full(x.size - n_fluid, RHO0 * dx * dx)])
+    kind = np.full(x.size, WALL, dtype=np.int8)
+    kind[:n_fluid] = FLUID
+    return x, y, m, kind
+
+
+def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None):
+    """The tank's scores (see the module)."""
+    from sphflow.core.eos import density
+    from sphflow.core.fields import FLUID, KIND, P, U, V, Y
+    from sphflow.core.kernels import WENDLAND
+    from sphflow.core.step import Params, Stepper
+
+    d = uniform_dx or dx
+    x, y, m, kind = tank(d, width, depth, fine_below)
+    c0 = 10.0 * math.sqrt(G * depth)
+    p = RHO0 * G * np.clip(depth - y, 0.0, None)
+    rho = np.array([density(pi, RHO0, RHO0 * c0 * c0 / 7.0) for pi in p])
+    params = Params(h=HDX * d, c0=c0, rho0=RHO0, alpha=0.02, wall_alpha=0.02,
+                    wall_viscosity="full", delta=0.1, kernel=WENDLAND, gx=0.0, gy=-G, cfl=0.25,
+                    cfl_speed="relative", parallel="gather", strip_factor=1.5, block_width=8,
+                    tensile=0.0, shifting=0.0, shifting_speed="local", shifting_walls="shift",
+                    dx=d)
+    box = (-4 * d, -4 * d, width + 4 * d, depth + 6 * d)
+    st = Stepper(x, y, np.zeros_like(x), np.zeros_like(x), rho, m, kind, box, params,
+                 own_h=fine_below is not None)
+    st.prepare()
+    start = st.snapshot()
+    t, vmax, steps = 0.0, 0.0, 0
+    t0 = time.perf_counter()
+    while t < t_end:
+        dt = st.next_dt()
+        st.step(dt)
+        t += dt
+        steps += 1
+        if t > t_end / 2:
+            fluid = st.ik[KIND] == FLUID
+            vmax = max(vmax, float(np.sqrt(st.f[U][fluid] ** 2 + st.f[V][fluid] ** 2).max()))
+    loop = time.perf_counter() - t0
+    fluid = st.ik[KIND] == FLUID
+    moved = np.hypot(*(st.snapshot()[k] - start[k] for k in ("x", "y")))
+    small = (m < RHO0 * d * d * 0.5)
+    rows = fluid & (st.f[Y] < (d / 2 if fine_below is None else d / 4) * 1.01)
+    bottom = float(st.w[P][rows].mean()) / (RHO0 * G * depth)
+    return {"particles": int(fluid.sum()), "steps": steps, "loop_s": loop,
+            "vmax_over_sqrt_gD": vmax / math.sqrt(G * depth), "bottom_p_over_rho_g_D": bottom,
+            "fine_moved_over_dx": int((moved[small[:moved.size]] > d).sum()) if small.any()
+            else 0}
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--dx", type=float, default=0.01, help="the coarse spacing, m")
+    ap.add_argument("--width", type=float, default=0.2)
+    ap.add_argument("--depth", type=float, default=0.2)
+    ap.add_argument("--t-end", type=float, default=0.5)
+    a = ap.parse_args(argv)
+    cases = {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2),
+             "two levels": dict(fine_below=a.depth / 2)}
+    print("| tank | fluid particles | steps | loop s | max speed / sqrt(g D) | bottom p / rho0 g D"
+          " | fine particles moved > dx |")
+    print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
+    for name, kw in cases.items():
+        r = run(a.dx, a.width, a.depth, a.t_end, **kw)
+        print(f"| {name} | {r['particles']} | {r['steps']} | {r['loop_s']:.1f} | "
+              f"{r['vmax_over_sqrt_gD']:.4f} | {r['bottom_p_over_rho_g_D']:.4f} | "
+              f"{r['fine_moved_over_dx']} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
