@@ -2,7 +2,7 @@
 lower half has particles of half the spacing (the gather loop with a smoothing length per
 particle, ``core.multires``), against the same tank uniformly coarse and uniformly fine.
 
-    python analysis/two_level_tank.py --dx 0.01 --t-end 0.5
+    python analysis/two_level_tank.py --dx 0.01 --t-end 0.5 --bands 0,4,8
 
 For each tank: the largest fluid speed over the last half of the run in units of
 sqrt(g D), the bottom row's mean pressure against rho0 g D, the fine particles that moved
@@ -20,9 +20,11 @@ RHO0 = 1000.0
 HDX = 1.3
 
 
-def tank(dx, width, depth, fine_below=None):
+def tank(dx, width, depth, fine_below=None, band=0):
     """Particles (x, y, m, kind) of a tank ``width`` x ``depth`` at spacing dx, the rows below
-    ``fine_below`` at dx / 2; three coarse wall layers under and beside it."""
+    ``fine_below`` at dx / 2 and then ``band`` rows whose spacing grows geometrically from
+    dx / 2 to dx (each row its own spacing across the width, its mass rho0 times its area);
+    three coarse wall layers under and beside it."""
     from sphflow.core.fields import FLUID, WALL
 
     xs, ys, ms = [], [], []
@@ -37,7 +39,16 @@ def tank(dx, width, depth, fine_below=None):
         lattice(0.0, width, 0.0, depth, dx)
     else:
         lattice(0.0, width, 0.0, fine_below, dx / 2)
-        lattice(0.0, width, fine_below, depth, dx)
+        top = fine_below
+        for k in range(1, band + 1):  # the graded rows
+            d = dx / 2 * 2.0 ** (k / (band + 1))
+            count = max(round(width / d), 1)
+            sx = width / count
+            xs.append((np.arange(count) + 0.5) * sx)
+            ys.append(np.full(count, top + d / 2))
+            ms.append(np.full(count, RHO0 * sx * d))
+            top += d
+        lattice(0.0, width, top, depth, dx)
     n_fluid = sum(a.size for a in xs)
     for layer in range(3):  # floor and side walls, coarse
         off = (layer + 0.5) * dx
@@ -54,7 +65,7 @@ def tank(dx, width, depth, fine_below=None):
     return x, y, m, kind
 
 
-def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None):
+def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0):
     """The tank's scores (see the module)."""
     from sphflow.core.eos import density
     from sphflow.core.fields import FLUID, KIND, P, U, V, Y
@@ -62,7 +73,7 @@ def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None):
     from sphflow.core.step import Params, Stepper
 
     d = uniform_dx or dx
-    x, y, m, kind = tank(d, width, depth, fine_below)
+    x, y, m, kind = tank(d, width, depth, fine_below, band)
     c0 = 10.0 * math.sqrt(G * depth)
     p = RHO0 * G * np.clip(depth - y, 0.0, None)
     rho = np.array([density(pi, RHO0, RHO0 * c0 * c0 / 7.0) for pi in p])
@@ -104,9 +115,12 @@ def main(argv=None):
     ap.add_argument("--width", type=float, default=0.2)
     ap.add_argument("--depth", type=float, default=0.2)
     ap.add_argument("--t-end", type=float, default=0.5)
+    ap.add_argument("--bands", default="0", help="comma-separated graded rows between levels")
     a = ap.parse_args(argv)
-    cases = {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2),
-             "two levels": dict(fine_below=a.depth / 2)}
+    cases = {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2)}
+    for band in (int(b) for b in a.bands.split(",")):
+        name = "two levels" + (f", {band} graded rows" if band else ", abrupt")
+        cases[name] = dict(fine_below=a.depth / 2, band=band)
     print("| tank | fluid particles | steps | loop s | max speed / sqrt(g D) | bottom p / rho0 g D"
           " | fine particles moved > dx |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")

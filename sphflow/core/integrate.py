@@ -35,8 +35,10 @@ def reorder(order, f_src, f_dst, i_src, i_dst, rows, dt):
     kind = i_src[KIND]
     ni = i_src.shape[0]
     copied = REORDER_HALF if half != 0.0 else rows
-    for k in nb.prange(order.size):  # the float rows before the integer ones: the other way
-        o = order[k]                    # round, both gathers measured 10-15% slower
+    # the predictor's branch first and the float rows before the integer ones: the other
+    # arrangement (integer rows, then the copy's branch) measured 10-20% slower
+    for k in nb.prange(order.size):
+        o = order[k]
         if half != 0.0 and kind[o] == FLUID:
             x, y, u, v, rho = f_src[X, o], f_src[Y, o], f_src[U, o], f_src[V, o], f_src[RHO, o]
             ax = f_src[AX, o]
