@@ -105,8 +105,7 @@ def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0):
     bottom = float(st.w[P][rows].mean()) / (RHO0 * G * depth)
     return {"particles": int(fluid.sum()), "steps": steps, "loop_s": loop,
             "vmax_over_sqrt_gD": vmax / math.sqrt(G * depth), "bottom_p_over_rho_g_D": bottom,
-            "fine_moved_over_dx": int((moved[small[:moved.size]] > d).sum()) if small.any()
-            else 0}
+            "fine_moved_over_dx": int((moved[small] > d).sum())}
 
 
 def main(argv=None):

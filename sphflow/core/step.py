@@ -160,7 +160,8 @@ class Stepper:
                 raise ValueError("a smoothing length per particle is built for the gather "
                                  "loop without shifting and without a body (issue 32)")
             self.hs = np.zeros(n)
-            self.h_min = params.h / params.dx * float(np.sqrt(np.min(m) / params.rho0))
+            multires.smoothing_lengths(self.f, params.h / params.dx, params.rho0, self.hs)
+            self.h_min = float(self.hs.min())  # the masses, so the h's, never change
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
