@@ -8,8 +8,9 @@ loop's ``wall_time_s`` and ``compile_time_s`` of ``series.nc``); and the ratio n
 Each round runs the command once in each tree (its ``sphflow`` imported from that tree: the
 tree is the working directory), old first in even rounds and new first in odd ones, so a drift
 of the machine's load falls on both. Per case it prints each tree's median over the rounds and
-new / old. For the bench: ``ms_per_step`` and its fastest repeat ``ms_per_step_min``, per
-(scene, size, strategy, threads). With ``--cold`` each run compiles into an empty Numba cache
+new / old, and the median of each round's own new / old (the pair run back to back sees the
+same machine; each round's figures go to stderr as it ends). For the bench: ``ms_per_step``
+and its fastest repeat ``ms_per_step_min``, per (scene, size, strategy, threads). With ``--cold`` each run compiles into an empty Numba cache
 (``compile_time_s`` is then the first run's compilation). A git worktree makes the old tree:
 ``git worktree add /tmp/old HEAD~3``.
 """
@@ -77,6 +78,10 @@ def main(argv=None):
                 out = Path(tmp) / f"{name}{r}" if a.runs else Path(tmp) / f"{name}{r}.csv"
                 for key, values in measure(getattr(a, name), args, out, env).items():
                     times[name][key].append(values)
+            for key in times["new"]:  # each round as it ends: the machine's drift shows
+                o, n = times["old"][key][-1][0], times["new"][key][-1][0]
+                print(f"round {r}: {' '.join(key)}: old {o:.4g}, new {n:.4g}, new/old "
+                      f"{n / o:.3f}", file=sys.stderr, flush=True)
     print(f"| case | old {names[0]} | new {names[0]} | new/old | old {names[1]} | "
           f"new {names[1]} | new/old |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
@@ -85,6 +90,11 @@ def main(argv=None):
         new = [statistics.median(v) for v in zip(*times["new"][key])]
         print(f"| {' '.join(key)} | {old[0]:.3f} | {new[0]:.3f} | {new[0] / old[0]:.3f} | "
               f"{old[1]:.3f} | {new[1]:.3f} | {new[1] / old[1]:.3f} |")
+    for key in times["old"]:
+        paired = [n[0] / o[0] for o, n in zip(times["old"][key], times["new"][key])]
+        print(f"\n{' '.join(key)}: median of the rounds' own new/old "
+              f"{statistics.median(paired):.3f} (of {len(paired)}; lowest {min(paired):.3f}, "
+              f"highest {max(paired):.3f})")
     print(f"\n{a.rounds} rounds; medians; new = {a.new}, old = {a.old}")
 
 
