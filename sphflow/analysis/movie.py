@@ -83,14 +83,14 @@ def write_movie(run_dir, fmt="gif", fps=10, out=None, whole=False):
     title = ax.set_title("")
     label = f"{attrs.get('scene', '')}, {attrs.get('n_particles', kind.size):,} particles"
 
-    def frame(k):
-        dots.set_offsets(np.c_[x[k][fluid], y[k][fluid]])
-        dots.set_array(p[k][fluid])
-        body.set_offsets(np.c_[x[k][kind == 2], y[k][kind == 2]])
-        title.set_text(f"{label}: t = {times[k] * 1e3:.1f} ms")
-        return dots, body, title
-
-    anim = animation.FuncAnimation(fig, frame, frames=len(times), blit=False)
-    anim.save(out, writer=writer, dpi=90)
+    # each frame drawn once, by the writer's grab (FuncAnimation.save draws every frame twice:
+    # once for the screen it does not have here, once for the file)
+    with writer.saving(fig, out, dpi=90):
+        for k in range(len(times)):
+            dots.set_offsets(np.c_[x[k][fluid], y[k][fluid]])
+            dots.set_array(p[k][fluid])
+            body.set_offsets(np.c_[x[k][kind == 2], y[k][kind == 2]])
+            title.set_text(f"{label}: t = {times[k] * 1e3:.1f} ms")
+            writer.grab_frame()
     plt.close(fig)
     return out
