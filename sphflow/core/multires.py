@@ -8,7 +8,8 @@ tensile correction's and the shifting's 1/W(dx_ij) = (h_ij / h)^2 / W(dx) (in 2D
 value at a fixed r / h goes as 1/h^2). The mean is symmetric, so a pair's terms are the same
 seen from both of its particles and its forces are equal and opposite: momentum is conserved
 to round-off. (Oger et al. 2006 ran wedge entries with a variable smoothing length and this
-mean.)
+mean.) The other symmetric form, the mean of the two kernels, stirred a still tank across a
+change of size three times as much (docs/record; ``analysis/prototypes/varh_mean_kernel.patch``).
 
 Built: the gather pair loop's form (``rates.fluid_rates`` with the literal ``varh`` and the
 particles' ``hs``; with every h_i equal to the run's h it gives bitwise the uniform loop's
