@@ -10,9 +10,9 @@ tree is the working directory), old first in even rounds and new first in odd on
 of the machine's load falls on both. Per case it prints each tree's median over the rounds and
 new / old, and the median of each round's own new / old (the pair run back to back sees the
 same machine; each round's figures go to stderr as it ends). For the bench: ``ms_per_step``
-and its fastest repeat ``ms_per_step_min``, per (scene, size, strategy, threads). With ``--cold`` each run compiles into an empty Numba cache
-(``compile_time_s`` is then the first run's compilation). A git worktree makes the old tree:
-``git worktree add /tmp/old HEAD~3``.
+and its fastest repeat ``ms_per_step_min``, per (scene, size, strategy, threads). With
+``--cold`` each run compiles into an empty Numba cache (``compile_time_s`` is then the first
+run's compilation). A git worktree makes the old tree: ``git worktree add /tmp/old HEAD~3``.
 """
 
 import argparse
