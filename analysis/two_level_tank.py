@@ -3,10 +3,12 @@ lower half has particles of half the spacing (the gather loop with a smoothing l
 particle, ``core.multires``), against the same tank uniformly coarse and uniformly fine.
 
     python analysis/two_level_tank.py --dx 0.01 --t-end 0.5 --bands 0,4,8
+    python analysis/two_level_tank.py --t-end 0.5 --bands 0,4 --walls coarse,fine --no-uniform
 
 For each tank: the largest fluid speed over the last half of the run in units of
 sqrt(g D), the bottom row's mean pressure against rho0 g D, the fine particles that moved
-more than a coarse spacing, and the loop's seconds. Walls are coarse everywhere (three layers).
+more than a coarse spacing, and the loop's seconds. Walls are coarse everywhere (three layers),
+or with ``--walls fine`` at the fine spacing beside the fine water.
 """
 
 import argparse
@@ -20,11 +22,13 @@ RHO0 = 1000.0
 HDX = 1.3
 
 
-def tank(dx, width, depth, fine_below=None, band=0):
+def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
     """Particles (x, y, m, kind) of a tank ``width`` x ``depth`` at spacing dx, the rows below
     ``fine_below`` at dx / 2 and then ``band`` rows whose spacing grows geometrically from
     dx / 2 to dx (each row its own spacing across the width, its mass rho0 times its area);
-    three coarse wall layers under and beside it."""
+    three coarse wall layers under and beside it, or with ``fine_walls`` the walls beside
+    the fine water (the floor, and the side walls below ``fine_below``) in six layers at
+    dx / 2 (as thick as three coarse ones)."""
     from sphflow.core.fields import FLUID, WALL
 
     xs, ys, ms = [], [], []
@@ -50,22 +54,34 @@ def tank(dx, width, depth, fine_below=None, band=0):
             top += d
         lattice(0.0, width, top, depth, dx)
     n_fluid = sum(a.size for a in xs)
-    for layer in range(3):  # floor and side walls, coarse
-        off = (layer + 0.5) * dx
-        wx = np.arange(-3 * dx + dx / 2, width + 3 * dx, dx)
-        xs.append(wx)
-        ys.append(np.full(wx.size, -off))
-        wy = np.arange(dx / 2, depth + 4 * dx, dx)
-        xs.append(np.concatenate([np.full(wy.size, -off), np.full(wy.size, width + off)]))
-        ys.append(np.concatenate([wy, wy]))
+
+    def walls(d, layers, y0, y1, floor):
+        for layer in range(layers):  # the floor (if ``floor``) and side walls from y0 to y1
+            off = (layer + 0.5) * d
+            wy = np.arange(y0 + d / 2, y1, d)
+            parts = [(np.concatenate([np.full(wy.size, -off), np.full(wy.size, width + off)]),
+                      np.concatenate([wy, wy]))]
+            if floor:  # first, as the tanks of the record were built
+                wx = np.arange(-3 * dx + d / 2, width + 3 * dx, d)
+                parts.insert(0, (wx, np.full(wx.size, -off)))
+            for px, py in parts:
+                xs.append(px)
+                ys.append(py)
+                ms.append(np.full(px.size, RHO0 * d * d))
+
+    if fine_walls and fine_below is not None:
+        walls(dx / 2, 6, 0.0, fine_below, True)
+        walls(dx, 3, fine_below, depth + 4 * dx, False)
+    else:
+        walls(dx, 3, 0.0, depth + 4 * dx, True)
     x, y = np.concatenate(xs), np.concatenate(ys)
-    m = np.concatenate(ms + [np.full(x.size - n_fluid, RHO0 * dx * dx)])
+    m = np.concatenate(ms)
     kind = np.full(x.size, WALL, dtype=np.int8)
     kind[:n_fluid] = FLUID
     return x, y, m, kind
 
 
-def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0):
+def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_walls=False):
     """The tank's scores (see the module)."""
     from sphflow.core.eos import density
     from sphflow.core.fields import FLUID, KIND, P, U, V, Y
@@ -73,7 +89,7 @@ def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0):
     from sphflow.core.step import Params, Stepper
 
     d = uniform_dx or dx
-    x, y, m, kind = tank(d, width, depth, fine_below, band)
+    x, y, m, kind = tank(d, width, depth, fine_below, band, fine_walls)
     c0 = 10.0 * math.sqrt(G * depth)
     p = RHO0 * G * np.clip(depth - y, 0.0, None)
     rho = np.array([density(pi, RHO0, RHO0 * c0 * c0 / 7.0) for pi in p])
@@ -115,11 +131,19 @@ def main(argv=None):
     ap.add_argument("--depth", type=float, default=0.2)
     ap.add_argument("--t-end", type=float, default=0.5)
     ap.add_argument("--bands", default="0", help="comma-separated graded rows between levels")
+    ap.add_argument("--walls", default="coarse",
+                    help="comma-separated: coarse (3 layers at dx), fine (6 at dx/2 beside the "
+                         "fine water)")
+    ap.add_argument("--no-uniform", action="store_true", help="skip the uniform tanks")
     a = ap.parse_args(argv)
-    cases = {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2)}
-    for band in (int(b) for b in a.bands.split(",")):
-        name = "two levels" + (f", {band} graded rows" if band else ", abrupt")
-        cases[name] = dict(fine_below=a.depth / 2, band=band)
+    cases = {} if a.no_uniform else {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2)}
+    kinds = a.walls.split(",")
+    for walls in kinds:
+        for band in (int(b) for b in a.bands.split(",")):
+            name = "two levels" + (f", {band} graded rows" if band else ", abrupt")
+            if len(kinds) > 1 or walls != "coarse":
+                name += f", {walls} walls"
+            cases[name] = dict(fine_below=a.depth / 2, band=band, fine_walls=walls == "fine")
     print("| tank | fluid particles | steps | loop s | max speed / sqrt(g D) | bottom p / rho0 g D"
           " | fine particles moved > dx |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
