@@ -8,7 +8,8 @@ particle, ``core.multires``), against the same tank uniformly coarse and uniform
 For each tank: the largest fluid speed over the last half of the run in units of
 sqrt(g D), the bottom row's mean pressure against rho0 g D, the fine particles that moved
 more than a coarse spacing, and the loop's seconds. Walls are coarse everywhere (three layers),
-or with ``--walls fine`` at the fine spacing beside the fine water.
+or with ``--walls fine`` at the fine spacing beside the fine water (``graded``: and beside the
+graded rows at theirs).
 """
 
 import argparse
@@ -22,13 +23,14 @@ RHO0 = 1000.0
 HDX = 1.3
 
 
-def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
+def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False, graded_walls=False):
     """Particles (x, y, m, kind) of a tank ``width`` x ``depth`` at spacing dx, the rows below
     ``fine_below`` at dx / 2 and then ``band`` rows whose spacing grows geometrically from
     dx / 2 to dx (each row its own spacing across the width, its mass rho0 times its area);
     three coarse wall layers under and beside it, or with ``fine_walls`` the walls beside
     the fine water (the floor, and the side walls below ``fine_below``) in six layers at
-    dx / 2 (as thick as three coarse ones)."""
+    dx / 2 (as thick as three coarse ones), and with ``graded_walls`` too the side walls
+    beside each graded row at that row's spacing (as many layers as make 3 dx)."""
     from sphflow.core.fields import FLUID, WALL
 
     xs, ys, ms = [], [], []
@@ -44,6 +46,7 @@ def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
     else:
         lattice(0.0, width, 0.0, fine_below, dx / 2)
         top = fine_below
+        graded = []  # (y, spacing) of each graded row
         for k in range(1, band + 1):  # the graded rows
             d = dx / 2 * 2.0 ** (k / (band + 1))
             count = max(round(width / d), 1)
@@ -51,6 +54,7 @@ def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
             xs.append((np.arange(count) + 0.5) * sx)
             ys.append(np.full(count, top + d / 2))
             ms.append(np.full(count, RHO0 * sx * d))
+            graded.append((top + d / 2, d))
             top += d
         lattice(0.0, width, top, depth, dx)
     n_fluid = sum(a.size for a in xs)
@@ -71,7 +75,15 @@ def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
 
     if fine_walls and fine_below is not None:
         walls(dx / 2, 6, 0.0, fine_below, True)
-        walls(dx, 3, fine_below, depth + 4 * dx, False)
+        above = fine_below
+        if graded_walls:  # beside each graded row, the side walls at its spacing
+            for yc, d in graded:
+                off = (np.arange(round(3 * dx / d)) + 0.5) * d
+                xs.append(np.concatenate([-off, width + off]))
+                ys.append(np.full(2 * off.size, yc))
+                ms.append(np.full(2 * off.size, RHO0 * d * d))
+            above = top
+        walls(dx, 3, above, depth + 4 * dx, False)
     else:
         walls(dx, 3, 0.0, depth + 4 * dx, True)
     x, y = np.concatenate(xs), np.concatenate(ys)
@@ -81,7 +93,8 @@ def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False):
     return x, y, m, kind
 
 
-def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_walls=False):
+def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_walls=False,
+        graded_walls=False):
     """The tank's scores (see the module)."""
     from sphflow.core.eos import density
     from sphflow.core.fields import FLUID, KIND, P, U, V, Y
@@ -89,7 +102,7 @@ def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_
     from sphflow.core.step import Params, Stepper
 
     d = uniform_dx or dx
-    x, y, m, kind = tank(d, width, depth, fine_below, band, fine_walls)
+    x, y, m, kind = tank(d, width, depth, fine_below, band, fine_walls, graded_walls)
     c0 = 10.0 * math.sqrt(G * depth)
     p = RHO0 * G * np.clip(depth - y, 0.0, None)
     rho = np.array([density(pi, RHO0, RHO0 * c0 * c0 / 7.0) for pi in p])
@@ -133,7 +146,7 @@ def main(argv=None):
     ap.add_argument("--bands", default="0", help="comma-separated graded rows between levels")
     ap.add_argument("--walls", default="coarse",
                     help="comma-separated: coarse (3 layers at dx), fine (6 at dx/2 beside the "
-                         "fine water)")
+                         "fine water), graded (fine, and beside the graded rows at theirs)")
     ap.add_argument("--no-uniform", action="store_true", help="skip the uniform tanks")
     a = ap.parse_args(argv)
     cases = {} if a.no_uniform else {"coarse": dict(), "fine": dict(uniform_dx=a.dx / 2)}
@@ -143,7 +156,9 @@ def main(argv=None):
             name = "two levels" + (f", {band} graded rows" if band else ", abrupt")
             if len(kinds) > 1 or walls != "coarse":
                 name += f", {walls} walls"
-            cases[name] = dict(fine_below=a.depth / 2, band=band, fine_walls=walls == "fine")
+            cases[name] = dict(fine_below=a.depth / 2, band=band,
+                               fine_walls=walls in ("fine", "graded"),
+                               graded_walls=walls == "graded")
     print("| tank | fluid particles | steps | loop s | max speed / sqrt(g D) | bottom p / rho0 g D"
           " | fine particles moved > dx |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
