@@ -43,10 +43,10 @@ import matplotlib.pyplot as plt  # noqa: E402
 import netCDF4  # noqa: E402
 import numpy as np  # noqa: E402
 
-from sphflow import theory  # noqa: E402
+from peak_vs_resolution import (ERRORS, bin_medians, peak_scores, reference_peak,  # noqa: E402
+                                window_ends)
 from sphflow.analysis.pressure import run_scene, surface_columns  # noqa: E402
 from sphflow.core.fields import BODY, FLUID  # noqa: E402
-from sphflow.reference import load_reference  # noqa: E402
 
 READINGS = ("stations", "body", "first row", "one-sided")
 BINS = (10, 20, 30, 40, 50)
@@ -144,30 +144,22 @@ def score(run_dir):
     errors against Zhao & Faltinsen."""
     got, scene, attrs = readings(run_dir)
     V, dx, rho0 = scene.v0, float(attrs["dx"]), float(attrs["rho0"])
-    ref = load_reference("wedge_zhao_faltinsen1993_similarity")
-    row = int(np.flatnonzero(np.isclose(ref["beta_deg"], scene.deadrise))[0])
-    cp_ref, eta_ref = float(ref["Cp_max"][row]), float(ref["eta_max"][row])
-    t_chine = theory.chine_wetting_depth(scene.breadth, scene.deadrise, theory.WAGNER) / V
-    echo = 2.0 * float(attrs["water_depth"]) / float(attrs["c0"])
+    ref = reference_peak(scene.deadrise)
+    t_chine, echo = window_ends(scene, attrs)
     rows, profiles = [], {}
     for (k, name), (p, z, t) in sorted(got.items()):
         tau = t - scene.t_contact
         if V * tau < 10.0 * dx or tau > 0.8 * t_chine:
             continue
         cp, eta = p / (0.5 * rho0 * V * V), z / (V * tau)
-        ok = np.isfinite(cp)
-        top = int(np.nanargmax(cp))
-        w = np.clip(np.where(ok, cp, 0.0) - 0.8 * cp[top], 0.0, None)
-        centroid = float(np.sum(w * eta) / np.sum(w))
-        edge = float(eta[np.flatnonzero(ok & (cp >= 0.5 * cp[top]))[-1]])
+        scores, top = peak_scores(cp, eta, ref)
+        edge = float(eta[np.flatnonzero(np.isfinite(cp) & (cp >= 0.5 * cp[top]))[-1]])
         profiles[(k, name)] = (eta, cp, tau)
         rows.append({"reading": name, "t_ms": 1e3 * tau, "vt_dx": V * tau / dx,
-                     "after_echo": bool(tau >= echo), "cp_max": float(cp[top]),
-                     "eta_argmax": float(eta[top]), "eta_centroid": centroid,
-                     "eta_edge": edge, "error_cp_max": float(cp[top] / cp_ref - 1.0),
-                     "error_eta_argmax": float(eta[top] / eta_ref - 1.0),
-                     "error_eta_centroid": centroid / eta_ref - 1.0})
-    return rows, profiles, (cp_ref, eta_ref), int(attrs["n_particles"])
+                     "after_echo": bool(tau >= echo),
+                     **{k: scores[k] for k in ("cp_max", "eta_argmax", "eta_centroid")},
+                     "eta_edge": edge, **{k: scores[k] for k in ERRORS}})
+    return rows, profiles, ref, int(attrs["n_particles"])
 
 
 def table(rows, n_particles):
@@ -178,16 +170,10 @@ def table(rows, n_particles):
              "| --- | --- | ---: | ---: | ---: | ---: | ---: |"]
     for name in READINGS:
         mine = [r for r in rows if r["reading"] == name and not r["after_echo"]]
-        for lo, hi in zip(BINS[:-1], BINS[1:]):
-            sel = [r for r in mine if lo <= r["vt_dx"] < hi]
-            if not sel:
-                continue
-            med = {key: 100 * float(np.median([r[key] for r in sel]))
-                   for key in ("error_cp_max", "error_eta_argmax", "error_eta_centroid")}
-            edge = float(np.median([r["eta_edge"] for r in sel]))
-            lines.append(f"| {name} | {lo}-{hi} | {len(sel)} | {med['error_cp_max']:+.1f}% | "
-                         f"{med['error_eta_argmax']:+.1f}% | {med['error_eta_centroid']:+.1f}% | "
-                         f"{edge:.3f} |")
+        for lo, hi, count, med in bin_medians(mine, BINS, ERRORS + ("eta_edge",)):
+            lines.append(f"| {name} | {lo}-{hi} | {count} | {100 * med['error_cp_max']:+.1f}% | "
+                         f"{100 * med['error_eta_argmax']:+.1f}% | "
+                         f"{100 * med['error_eta_centroid']:+.1f}% | {med['eta_edge']:.3f} |")
     return "\n".join(lines) + "\n"
 
 

@@ -37,31 +37,61 @@ from sphflow.scenes.wedge import both_sides  # noqa: E402
 BINS = (3, 10, 20, 30, 40, 50, 60, 80, 100, 150)
 
 
+def reference_peak(deadrise):
+    """(Cp_max, eta_max) of Zhao & Faltinsen's similarity solution at ``deadrise`` degrees."""
+    ref = load_reference("wedge_zhao_faltinsen1993_similarity")
+    row = int(np.flatnonzero(np.isclose(ref["beta_deg"], deadrise))[0])
+    return float(ref["Cp_max"][row]), float(ref["eta_max"][row])
+
+
+def window_ends(scene, attrs):
+    """(Wagner's chine-wetting time, the floor's echo 2 x depth / c0), s after contact."""
+    t_chine = theory.chine_wetting_depth(scene.breadth, scene.deadrise, theory.WAGNER) / scene.v0
+    echo = 2.0 * attrs["water_depth"] / attrs["c0"] if "water_depth" in attrs else math.inf
+    return t_chine, echo
+
+
+def peak_scores(cp, eta, ref):
+    """The peak of one profile (stations with a NaN Cp skipped): its Cp_max, its eta (the
+    argmax) and the centroid of its top, with their errors against ``ref`` = (Cp_max,
+    eta_max); and the argmax's index."""
+    cp_ref, eta_ref = ref
+    top = int(np.nanargmax(cp))
+    w = np.clip(np.where(np.isfinite(cp), cp, 0.0) - 0.8 * cp[top], 0.0, None)
+    centroid = float(np.sum(w * eta) / np.sum(w))
+    return {"cp_max": float(cp[top]), "eta_argmax": float(eta[top]), "eta_centroid": centroid,
+            "error_cp_max": float(cp[top] / cp_ref - 1.0),
+            "error_eta_argmax": float(eta[top] / eta_ref - 1.0),
+            "error_eta_centroid": centroid / eta_ref - 1.0}, top
+
+
+ERRORS = ("error_cp_max", "error_eta_argmax", "error_eta_centroid")
+
+
+def bin_medians(rows, bins, keys=ERRORS):
+    """(lo, hi, count, {key: median}) per bin [lo, hi) of V t / dx that holds any of ``rows``."""
+    for lo, hi in zip(bins[:-1], bins[1:]):
+        sel = [r for r in rows if lo <= r["vt_dx"] < hi]
+        if sel:
+            yield lo, hi, len(sel), {k: float(np.median([r[k] for r in sel])) for k in keys}
+
+
 def records(run_dir):
     """One dict per surface record of a forced entry (see the module's docstring)."""
     scene = run_scene(run_dir)
     surface, attrs = surface_columns(run_dir)
     V, dx = scene.v0, attrs["dx"]
-    ref = load_reference("wedge_zhao_faltinsen1993_similarity")
-    row = int(np.flatnonzero(np.isclose(ref["beta_deg"], scene.deadrise))[0])
-    cp_ref, eta_ref = float(ref["Cp_max"][row]), float(ref["eta_max"][row])
+    ref = reference_peak(scene.deadrise)
     tau = np.asarray(surface["time"]) - scene.t_contact
-    t_chine = theory.chine_wetting_depth(scene.breadth, scene.deadrise, theory.WAGNER) / V
-    echo = 2.0 * attrs["water_depth"] / attrs["c0"] if "water_depth" in attrs else math.inf
+    t_chine, echo = window_ends(scene, attrs)
     rows = np.flatnonzero((V * tau >= 3.0 * dx) & (tau <= 0.8 * t_chine))
     out = []
     for k, p, z in zip(rows, *both_sides(surface, rows)):
         cp, eta = p / (0.5 * attrs["rho0"] * V * V), z / (V * tau[k])
-        top = int(np.argmax(cp))
-        w = np.clip(cp - 0.8 * cp[top], 0.0, None)
-        centroid = float(np.sum(w * eta) / np.sum(w))
+        scores, _ = peak_scores(cp, eta, ref)
         out.append({"run": str(run_dir), "n_particles": int(attrs["n_particles"]), "dx": dx,
                     "t_ms": 1e3 * tau[k], "vt_dx": V * tau[k] / dx,
-                    "after_echo": bool(tau[k] >= echo), "cp_max": float(cp[top]),
-                    "eta_argmax": float(eta[top]), "eta_centroid": centroid,
-                    "error_cp_max": float(cp[top] / cp_ref - 1.0),
-                    "error_eta_argmax": float(eta[top] / eta_ref - 1.0),
-                    "error_eta_centroid": centroid / eta_ref - 1.0})
+                    "after_echo": bool(tau[k] >= echo), **scores})
     return out
 
 
@@ -71,14 +101,10 @@ def table(rows):
              "| ---: | --- | ---: | ---: | ---: | ---: |"]
     for n in sorted({r["n_particles"] for r in rows}):
         mine = [r for r in rows if r["n_particles"] == n and not r["after_echo"]]
-        for lo, hi in zip(BINS[:-1], BINS[1:]):
-            sel = [r for r in mine if lo <= r["vt_dx"] < hi]
-            if not sel:
-                continue
-            med = {k: 100 * float(np.median([r[k] for r in sel]))
-                   for k in ("error_cp_max", "error_eta_argmax", "error_eta_centroid")}
-            lines.append(f"| {n:,} | {lo}-{hi} | {len(sel)} | {med['error_cp_max']:+.1f}% | "
-                         f"{med['error_eta_argmax']:+.1f}% | {med['error_eta_centroid']:+.1f}% |")
+        for lo, hi, count, med in bin_medians(mine, BINS):
+            lines.append(f"| {n:,} | {lo}-{hi} | {count} | {100 * med['error_cp_max']:+.1f}% | "
+                         f"{100 * med['error_eta_argmax']:+.1f}% | "
+                         f"{100 * med['error_eta_centroid']:+.1f}% |")
     return "\n".join(lines) + "\n"
 
 
