@@ -18,6 +18,7 @@ once) so that the profile is of the run, not of the compilation.
 
 import argparse
 import collections
+import os
 import re
 import subprocess
 import sys
@@ -89,8 +90,6 @@ def profile(tree, args, event, out):
 
 
 def _env(tree):
-    import os
-
     return {**os.environ, "PYTHONPATH": str(Path(tree).resolve())}
 
 
