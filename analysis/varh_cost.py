@@ -24,15 +24,14 @@ def main(argv=None):
 
     from sphflow.bench import Case
     from sphflow.core import rates
-    from sphflow.core.step import specialise
+    from sphflow.core.step import GATHER_LITERALS, specialise
 
     numba.set_num_threads(a.threads)
     st = Case(a.scene, a.size, "gather", 5).stepper
-    literals = ("kernel", "use_delta", "tensile", "walls", "shifting", "varh")
     uniform_args = st._rate_args() + (False, np.zeros(1))
     varh_args = st._rate_args() + (True, np.full(st.n, st.params.h))
-    loops = {"uniform": (specialise(rates.fluid_rates, uniform_args, literals), uniform_args),
-             "varh": (specialise(rates.fluid_rates, varh_args, literals), varh_args)}
+    loops = {name: (specialise(rates.fluid_rates, args, GATHER_LITERALS), args)
+             for name, args in (("uniform", uniform_args), ("varh", varh_args))}
     times = {name: [] for name in loops}
     for _ in range(a.calls):
         for name, (loop, args) in loops.items():

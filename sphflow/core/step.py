@@ -34,6 +34,11 @@ def sorts_by_bands(threads, n):
     return threads > 1 and threads * n >= BAND_SORT_WORK
 
 
+# the pair loops' compile-time switches, and the gather's smoothing length per particle
+RATE_LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting")
+GATHER_LITERALS = RATE_LITERALS + ("varh",)
+
+
 def specialise(dispatcher, args, literals):
     """Compile (or load from cache) ``dispatcher`` for the positional ``args`` with the
     parameters named in ``literals`` as compile-time literals, and return the compiled entry
@@ -193,9 +198,7 @@ class Stepper:
             self._rate_extra = (False, np.zeros(1)) if self.hs is None else (True, self.hs)
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
-        literals = ("kernel", "use_delta", "tensile", "walls", "shifting")
-        if kernel is rates.fluid_rates:
-            literals += ("varh",)
+        literals = GATHER_LITERALS if kernel is rates.fluid_rates else RATE_LITERALS
         self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
                                        literals)
         self._fluid_rates_shifting = None  # the half step's loop, with the shifting's sums

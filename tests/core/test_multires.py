@@ -6,10 +6,8 @@ import pytest
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, VMAX_MU
 from sphflow.core.multires import smoothing_lengths
 from sphflow.core.rates import fluid_rates
-from sphflow.core.step import specialise
+from sphflow.core.step import GATHER_LITERALS, specialise
 from tests.helpers import DX, cloud, same_on_thread_counts
-
-LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting", "varh")
 
 
 def _rates(st, hs, shifting=False):
@@ -20,7 +18,7 @@ def _rates(st, hs, shifting=False):
     rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
     st._wall_pressure(*st._wall_args())
     args = st._rate_args(shifting) + (True, hs)
-    specialise(fluid_rates, args, LITERALS)(*args)
+    specialise(fluid_rates, args, GATHER_LITERALS)(*args)
     return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
 
 
