@@ -23,69 +23,64 @@ RHO0 = 1000.0
 HDX = 1.3
 
 
-def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False, graded_walls=False):
+def tank(dx, width, depth, fine_below=None, band=0, walls="coarse"):
     """Particles (x, y, m, kind) of a tank ``width`` x ``depth`` at spacing dx, the rows below
     ``fine_below`` at dx / 2 and then ``band`` rows whose spacing grows geometrically from
-    dx / 2 to dx (each row its own spacing across the width, its mass rho0 times its area);
-    three coarse wall layers under and beside it, or with ``fine_walls`` the walls beside
+    dx / 2 to dx (each row its own spacing across the width, its mass rho0 times its area).
+    ``walls``: ``coarse``, three layers at dx under and beside it; ``fine``, the walls beside
     the fine water (the floor, and the side walls below ``fine_below``) in six layers at
-    dx / 2 (as thick as three coarse ones), and with ``graded_walls`` too the side walls
-    beside each graded row at that row's spacing (as many layers as make 3 dx)."""
+    dx / 2 (as thick as three coarse ones); ``graded``, those and the side walls beside each
+    graded row at that row's spacing (as many layers as make 3 dx)."""
     from sphflow.core.fields import FLUID, WALL
 
     xs, ys, ms = [], [], []
 
+    def put(px, py, area):
+        xs.append(px)
+        ys.append(py)
+        ms.append(np.full(px.size, RHO0 * area))
+
     def lattice(x0, x1, y0, y1, d):
         gx, gy = np.meshgrid(np.arange(x0 + d / 2, x1, d), np.arange(y0 + d / 2, y1, d))
-        xs.append(gx.ravel())
-        ys.append(gy.ravel())
-        ms.append(np.full(gx.size, RHO0 * d * d))
+        put(gx.ravel(), gy.ravel(), d * d)
 
+    graded = []  # (y, spacing) of each graded row
     if fine_below is None:
         lattice(0.0, width, 0.0, depth, dx)
     else:
         lattice(0.0, width, 0.0, fine_below, dx / 2)
         top = fine_below
-        graded = []  # (y, spacing) of each graded row
         for k in range(1, band + 1):  # the graded rows
             d = dx / 2 * 2.0 ** (k / (band + 1))
             count = max(round(width / d), 1)
             sx = width / count
-            xs.append((np.arange(count) + 0.5) * sx)
-            ys.append(np.full(count, top + d / 2))
-            ms.append(np.full(count, RHO0 * sx * d))
+            put((np.arange(count) + 0.5) * sx, np.full(count, top + d / 2), sx * d)
             graded.append((top + d / 2, d))
             top += d
         lattice(0.0, width, top, depth, dx)
     n_fluid = sum(a.size for a in xs)
 
-    def walls(d, layers, y0, y1, floor):
-        for layer in range(layers):  # the floor (if ``floor``) and side walls from y0 to y1
+    def layers(d, count, y0, y1, floor):
+        for layer in range(count):  # the floor (if ``floor``) and side walls from y0 to y1
             off = (layer + 0.5) * d
-            wy = np.arange(y0 + d / 2, y1, d)
-            parts = [(np.concatenate([np.full(wy.size, -off), np.full(wy.size, width + off)]),
-                      np.concatenate([wy, wy]))]
             if floor:  # first, as the tanks of the record were built
                 wx = np.arange(-3 * dx + d / 2, width + 3 * dx, d)
-                parts.insert(0, (wx, np.full(wx.size, -off)))
-            for px, py in parts:
-                xs.append(px)
-                ys.append(py)
-                ms.append(np.full(px.size, RHO0 * d * d))
+                put(wx, np.full(wx.size, -off), d * d)
+            wy = np.arange(y0 + d / 2, y1, d)
+            put(np.concatenate([np.full(wy.size, -off), np.full(wy.size, width + off)]),
+                np.concatenate([wy, wy]), d * d)
 
-    if fine_walls and fine_below is not None:
-        walls(dx / 2, 6, 0.0, fine_below, True)
+    if walls != "coarse" and fine_below is not None:
+        layers(dx / 2, 6, 0.0, fine_below, True)
         above = fine_below
-        if graded_walls:  # beside each graded row, the side walls at its spacing
+        if walls == "graded":  # beside each graded row, the side walls at its spacing
             for yc, d in graded:
                 off = (np.arange(round(3 * dx / d)) + 0.5) * d
-                xs.append(np.concatenate([-off, width + off]))
-                ys.append(np.full(2 * off.size, yc))
-                ms.append(np.full(2 * off.size, RHO0 * d * d))
+                put(np.concatenate([-off, width + off]), np.full(2 * off.size, yc), d * d)
             above = top
-        walls(dx, 3, above, depth + 4 * dx, False)
+        layers(dx, 3, above, depth + 4 * dx, False)
     else:
-        walls(dx, 3, 0.0, depth + 4 * dx, True)
+        layers(dx, 3, 0.0, depth + 4 * dx, True)
     x, y = np.concatenate(xs), np.concatenate(ys)
     m = np.concatenate(ms)
     kind = np.full(x.size, WALL, dtype=np.int8)
@@ -93,8 +88,7 @@ def tank(dx, width, depth, fine_below=None, band=0, fine_walls=False, graded_wal
     return x, y, m, kind
 
 
-def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_walls=False,
-        graded_walls=False):
+def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, walls="coarse"):
     """The tank's scores (see the module)."""
     from sphflow.core.eos import density
     from sphflow.core.fields import FLUID, KIND, P, U, V, Y
@@ -102,7 +96,7 @@ def run(dx, width, depth, t_end, fine_below=None, uniform_dx=None, band=0, fine_
     from sphflow.core.step import Params, Stepper
 
     d = uniform_dx or dx
-    x, y, m, kind = tank(d, width, depth, fine_below, band, fine_walls, graded_walls)
+    x, y, m, kind = tank(d, width, depth, fine_below, band, walls)
     c0 = 10.0 * math.sqrt(G * depth)
     p = RHO0 * G * np.clip(depth - y, 0.0, None)
     rho = np.array([density(pi, RHO0, RHO0 * c0 * c0 / 7.0) for pi in p])
@@ -156,9 +150,7 @@ def main(argv=None):
             name = "two levels" + (f", {band} graded rows" if band else ", abrupt")
             if len(kinds) > 1 or walls != "coarse":
                 name += f", {walls} walls"
-            cases[name] = dict(fine_below=a.depth / 2, band=band,
-                               fine_walls=walls in ("fine", "graded"),
-                               graded_walls=walls == "graded")
+            cases[name] = dict(fine_below=a.depth / 2, band=band, walls=walls)
     print("| tank | fluid particles | steps | loop s | max speed / sqrt(g D) | bottom p / rho0 g D"
           " | fine particles moved > dx |")
     print("| --- | ---: | ---: | ---: | ---: | ---: | ---: |")
