@@ -45,8 +45,9 @@ import numpy as np  # noqa: E402
 
 from peak_vs_resolution import (ERRORS, bin_medians, peak_scores, reference_peak,  # noqa: E402
                                 window_ends)
-from sphflow.analysis.pressure import run_scene, surface_columns  # noqa: E402
+from sphflow.analysis.pressure import run_scene  # noqa: E402
 from sphflow.core.fields import BODY, FLUID  # noqa: E402
+from sphflow.scenes.wedge import both_sides  # noqa: E402
 
 READINGS = ("stations", "body", "first row", "one-sided")
 BINS = (10, 20, 30, 40, 50)
@@ -88,77 +89,77 @@ def one_sided(p, s, n, centres, half, reach):
     return out
 
 
-def readings(run_dir):
-    """{(time index, reading): (p, z) per station, side-averaged} and the run's constants."""
-    run_dir = Path(run_dir)
-    scene = run_scene(run_dir)
-    _, attrs = surface_columns(run_dir)
-    with netCDF4.Dataset(run_dir / "surface.nc") as d:
-        surface = {name: np.asarray(d[name][:], dtype=float)
+def surface_records(run_dir):
+    """The columns of ``surface.nc`` (with the stations' positions) and its attributes."""
+    with netCDF4.Dataset(Path(run_dir) / "surface.nc") as d:
+        columns = {name: np.asarray(d[name][:], dtype=float)
                    for name in ("time", "s", "side", "p", "x", "y", "z")}
-    dx = float(attrs["dx"])
-    with netCDF4.Dataset(run_dir / "particles.nc") as d:
+        return columns, {k: d.getncattr(k) for k in d.ncattrs()}
+
+
+def readings(run_dir, surface, dx, keep):
+    """{(snapshot, reading): (p per station, z per station, t)}, both sides averaged, of the
+    snapshots of ``particles.nc`` at a surface record's time t for which ``keep(t)``."""
+    side = surface["side"]
+    out = {}
+    with netCDF4.Dataset(Path(run_dir) / "particles.nc") as d:
         times = np.asarray(d["time"][:], dtype=float)
         kind = np.asarray(d["kind"][:])
-        snaps = [(np.asarray(d["x"][k], float), np.asarray(d["y"][k], float),
-                  np.asarray(d["p"][k], float)) for k in range(times.size)]
-    side = np.asarray(surface["side"])
-    out = {}
-    for k, t in enumerate(times):
-        r = int(np.argmin(np.abs(surface["time"] - t)))
-        if abs(surface["time"][r] - t) > 1e-9:
-            continue
-        x, y, p = snaps[k]
-        per_side = {name: [] for name in READINGS}
-        zs = []
-        for sgn in (-1, 1):
-            cols = np.flatnonzero(side == sgn)
-            s_st = np.asarray(surface["s"])[cols]
-            xs, ys = surface["x"][r][cols], surface["y"][r][cols]
-            keel, tang, nrm = side_frame(xs, ys, s_st)
-            rel_x, rel_y = x - keel[0], y - keel[1]
-            s_p = rel_x * tang[0] + rel_y * tang[1]
-            n_p = rel_x * nrm[0] + rel_y * nrm[1]
-            spacing = s_st[1] - s_st[0]
-            along = (s_p > -dx) & (s_p < s_st[-1] + dx)
-            body = (kind == BODY) & along & (n_p < 0.0) & (n_p > -dx)
-            fluid = (kind == FLUID) & along & (n_p >= 0.0) & (n_p < 3.0 * dx)
-            per_side["stations"].append(surface["p"][r][cols])
-            per_side["body"].append(bin_mean(p[body], s_p[body], s_st, 0.5 * spacing + 0.5 * dx))
-            row = fluid & (n_p < dx)
-            per_side["first row"].append(bin_mean(p[row], s_p[row], s_st, 0.5 * spacing + 0.5 * dx))
-            per_side["one-sided"].append(one_sided(p[fluid], s_p[fluid], n_p[fluid], s_st,
-                                                   0.5 * spacing + dx, 3.0 * dx))
-            zs.append(surface["z"][r][cols])
-        z = 0.5 * (zs[0] + zs[1])
-        for name in READINGS:
-            pl, pr = per_side[name]
-            out[(k, name)] = (np.where(np.isnan(pl) | np.isnan(pr), np.nan, 0.5 * (pl + pr)), z,
-                              float(t))
-    return out, scene, attrs
+        for k, t in enumerate(times):
+            r = int(np.argmin(np.abs(surface["time"] - t)))
+            if abs(surface["time"][r] - t) > 1e-9 or not keep(t):
+                continue
+            x, y, p = (np.asarray(d[name][k], float) for name in ("x", "y", "p"))
+            per_side = {name: [] for name in READINGS[1:]}
+            for sgn in (-1, 1):
+                cols = np.flatnonzero(side == sgn)
+                s_st = surface["s"][cols]
+                keel, tang, nrm = side_frame(surface["x"][r][cols], surface["y"][r][cols], s_st)
+                rel_x, rel_y = x - keel[0], y - keel[1]
+                s_p = rel_x * tang[0] + rel_y * tang[1]
+                n_p = rel_x * nrm[0] + rel_y * nrm[1]
+                half = 0.5 * (s_st[1] - s_st[0])  # half the stations' spacing
+                along = (s_p > -dx) & (s_p < s_st[-1] + dx)
+                body = (kind == BODY) & along & (n_p < 0.0) & (n_p > -dx)
+                fluid = (kind == FLUID) & along & (n_p >= 0.0) & (n_p < 3.0 * dx)
+                row = fluid & (n_p < dx)
+                per_side["body"].append(bin_mean(p[body], s_p[body], s_st, half + 0.5 * dx))
+                per_side["first row"].append(bin_mean(p[row], s_p[row], s_st, half + 0.5 * dx))
+                per_side["one-sided"].append(one_sided(p[fluid], s_p[fluid], n_p[fluid], s_st,
+                                                       half + dx, 3.0 * dx))
+            stations, z = (a[0] for a in both_sides(surface, [r]))
+            out[(k, "stations")] = (stations, z, float(t))
+            for name, (pl, pr) in per_side.items():
+                out[(k, name)] = (np.where(np.isnan(pl) | np.isnan(pr), np.nan, 0.5 * (pl + pr)),
+                                  z, float(t))
+    return out
 
 
 def score(run_dir):
     """One row per (snapshot, reading) in the similarity window (V t >= 10 dx, before 80% of
-    Wagner's chine wetting): Cp_max, eta by argmax and by the centroid of the top, and their
-    errors against Zhao & Faltinsen."""
-    got, scene, attrs = readings(run_dir)
+    Wagner's chine wetting): Cp_max, eta by argmax and by the centroid of the top, the top's
+    edge, and their errors against Zhao & Faltinsen."""
+    scene = run_scene(run_dir)
+    surface, attrs = surface_records(run_dir)
     V, dx, rho0 = scene.v0, float(attrs["dx"]), float(attrs["rho0"])
     ref = reference_peak(scene.deadrise)
     t_chine, echo = window_ends(scene, attrs)
-    rows, profiles = [], {}
-    for (k, name), (p, z, t) in sorted(got.items()):
+
+    def inside(t):
         tau = t - scene.t_contact
-        if V * tau < 10.0 * dx or tau > 0.8 * t_chine:
-            continue
+        return V * tau >= 10.0 * dx and tau <= 0.8 * t_chine
+
+    rows, profiles = [], {}
+    for (k, name), (p, z, t) in sorted(readings(run_dir, surface, dx, inside).items()):
+        tau = t - scene.t_contact
         cp, eta = p / (0.5 * rho0 * V * V), z / (V * tau)
         scores, top = peak_scores(cp, eta, ref)
         edge = float(eta[np.flatnonzero(np.isfinite(cp) & (cp >= 0.5 * cp[top]))[-1]])
         profiles[(k, name)] = (eta, cp, tau)
         rows.append({"reading": name, "t_ms": 1e3 * tau, "vt_dx": V * tau / dx,
                      "after_echo": bool(tau >= echo),
-                     **{k: scores[k] for k in ("cp_max", "eta_argmax", "eta_centroid")},
-                     "eta_edge": edge, **{k: scores[k] for k in ERRORS}})
+                     **{key: scores[key] for key in ("cp_max", "eta_argmax", "eta_centroid")},
+                     "eta_edge": edge, **{key: scores[key] for key in ERRORS}})
     return rows, profiles, ref, int(attrs["n_particles"])
 
 
