@@ -22,6 +22,7 @@ import tempfile
 from pathlib import Path
 
 EVENTS = ("task-clock", "cycles:u", "instructions:u")
+WALL = "wall loop s (the long run's own)"
 
 
 def counted_run(tree, args, t_end, out):
@@ -57,17 +58,17 @@ def main(argv=None):
     a = ap.parse_args(argv[:cut])
     args = argv[cut + 1:]
     names = ("old", "new")
-    got = {name: {k: [] for k in ("wall loop s",) + EVENTS} for name in names}
+    got = {name: {k: [] for k in (WALL,) + EVENTS} for name in names}
     with tempfile.TemporaryDirectory() as tmp:
         for r in range(a.rounds):
             for name in (names if r % 2 == 0 else names[::-1]):
                 tree = getattr(a, name)
                 short, _ = counted_run(tree, args, a.short, Path(tmp) / f"{name}{r}s")
                 long, wall = counted_run(tree, args, a.long, Path(tmp) / f"{name}{r}l")
-                got[name]["wall loop s"].append(wall)
+                got[name][WALL].append(wall)
                 for e in EVENTS:
                     got[name][e].append(long[e] - short[e])
-    print("| measure (long run less short) | old | new | new/old |")
+    print("| measure (the counters: long run less short) | old | new | new/old |")
     print("| --- | ---: | ---: | ---: |")
     for k in got["old"]:
         old, new = statistics.median(got["old"][k]), statistics.median(got["new"][k])
