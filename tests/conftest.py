@@ -15,6 +15,13 @@ from tests.helpers import completed_run
 # the suite runs a worker per core already: each run compiles what it lacks in its own process
 # (tests/test_precompile.py sets its own), and so do the command lines the tests start
 os.environ.setdefault("SPHFLOW_COMPILE_PROCESSES", "1")
+# ...and each worker's runs, and the runs it starts, use every core too. GNU OpenMP (Numba's
+# threading layer here) lets a thread that reaches the end of a parallel loop spin for the next
+# one before it sleeps; with two such processes on two cores, each spins on the core the other
+# needs, and the documents' commands took 2.5-3.6x as long side by side as alone. Threads that
+# sleep at once cost a lone two-thread run 15-20% (docs/record/compile-time-and-the-test-suite.md),
+# so this is the suite's setting, not the package's; it changes no result.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 
 TANK_GAUGES = ("[{name:L10,x:0.0,y:0.1},{name:L25,x:0.0,y:0.25},{name:R10,x:1.0,y:0.1},"
                "{name:B,x:0.5,y:0.0,size:0.1}]")
