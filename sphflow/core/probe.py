@@ -8,13 +8,17 @@ that lies in the wall, and the body-force term carries each particle's pressure 
 point as the wall model does (Adami, Hu & Adams 2012, eq. 27), so that a tank at rest reads
 rho0 g (H - y) on its wall rather than the pressure a little way into the water. NaN where no
 fluid particle is in the support (a dry gauge). Each point sums its neighbours in the fixed
-sorted order: the readings do not depend on the thread count.
+sorted order: the readings do not depend on the thread count. The points use the run's one
+smoothing length (``extrapolated_pressure`` without its ``varh``: the array it is given in
+place of ``hs`` is not read); with particles of their own size (issue 32) they do not yet
+take each particle's.
 """
 
 import math
 
 import numba as nb
 
+from .fields import P
 from .kernels import SUPPORT
 from .rates import extrapolated_pressure
 
@@ -29,7 +33,7 @@ def probe_pressure(f, w, ik, cell_start, grid, c, kernel, px, py, pax, pay, out)
     supp2 = (SUPPORT * c.h) ** 2
     for k in range(px.size):
         sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px[k],
-                                       py[k], c.gx - pax[k], c.gy - pay[k], True)
+                                       py[k], c.gx - pax[k], c.gy - pay[k], True, False, w[P], 0.0)
         out[k] = sp / sw if sw > 0.0 else math.nan
 
 
@@ -50,7 +54,7 @@ def gauge_pressures(f, w, ik, cell_start, grid, c, kernel, x, y, tx, ty, ax, ay,
         px = x[g] + offsets[k] * tx[g]
         py = y[g] + offsets[k] * ty[g]
         sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, px,
-                                       py, c.gx - ax[g], c.gy - ay[g], True)
+                                       py, c.gx - ax[g], c.gy - ay[g], True, False, w[P], 0.0)
         p = sp / sw if sw > 0.0 else math.nan
         out[g] += 0.0 if math.isnan(p) else p
     for g in range(out.size):

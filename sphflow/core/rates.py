@@ -171,10 +171,13 @@ def fluid_pressure(f, w, ik, c):
 
 @nb.njit(inline="always", cache=True)
 def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, yi, bx, by,
-                          volume):
+                          volume, varh, hs, hi):
     """The sums of the Adami et al. (2012) extrapolation to the point (xi, yi) from the fluid
     within the support: (sum_f W', sum_f [p_f + rho_f b . (x - x_f)] W'), with b the body
-    force per mass there and W' = W, or W m_f / rho_f with ``volume`` (a constant)."""
+    force per mass there and W' = W, or W m_f / rho_f with ``volume`` (a constant). With
+    ``varh`` (a constant) the point has the smoothing length ``hi`` and each fluid particle its
+    own (``hs``): a pair's kernel and support take the mean of the two, as in the pair loop;
+    without it inv_h and supp2 are the run's and ``hs`` is not read."""
     x = f[X]
     y = f[Y]
     rho = f[RHO]
@@ -192,9 +195,15 @@ def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, 
             dx = xi - x[j]
             dy = yi - y[j]
             r2 = dx * dx + dy * dy
-            if r2 >= supp2:
+            inv_hij = inv_h
+            if varh:  # the pair's smoothing length, the mean of the two
+                hij = 0.5 * (hi + hs[j])
+                inv_hij = 1.0 / hij
+                if r2 >= (SUPPORT * hij) ** 2:
+                    continue
+            elif r2 >= supp2:
                 continue
-            wij = kernel_w(kernel, math.sqrt(r2), inv_h)
+            wij = kernel_w(kernel, math.sqrt(r2), inv_hij)
             if volume:
                 wij *= f[M, j] / rho[j]
             sw += wij
@@ -203,9 +212,13 @@ def extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, xi, 
 
 
 @nb.njit(parallel=True, cache=True)
-def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
-    """Adami et al. (2012) pressure of every wall and body particle from its fluid neighbours."""
+def wall_pressure(f, w, ik, cell_start, grid, c, kernel, varh, hs):
+    """Adami et al. (2012) pressure of every wall and body particle from its fluid neighbours.
+    With ``varh`` (a literal) every particle has its own smoothing length (``hs``, in the
+    sorted order) and a wall-fluid pair takes the mean of the two (``core.multires``); without
+    it ``hs`` is not read."""
     kernel = nb.literally(kernel)
+    varh = nb.literally(varh)
     x = f[X]
     y = f[Y]
     kind = ik[KIND]
@@ -217,8 +230,9 @@ def wall_pressure(f, w, ik, cell_start, grid, c, kernel):
         if kind[i] == FLUID:
             continue
         # gravity minus the wall particle's own acceleration (Adami et al. 2012, eq. 27)
+        hi = hs[i] if varh else 0.0
         sw, sp = extrapolated_pressure(f, w, ik, cell_start, grid, kernel, inv_h, supp2, x[i],
-                                       y[i], gx - f[AX, i], gy - f[AY, i], False)
+                                       y[i], gx - f[AX, i], gy - f[AY, i], False, varh, hs, hi)
         pw = sp / sw if sw > 0.0 else 0.0
         if pw < 0.0:
             pw = 0.0

@@ -159,6 +159,7 @@ class Stepper:
         # with ``own_h`` each particle has a smoothing length of its own, from its mass
         # (``core.multires``; params.h is then the largest, params.dx its spacing)
         self.hs = None
+        self._no_hs = np.zeros(1)
         self.h_min = params.h  # the time step's h
         if own_h:
             if params.parallel != "gather" or self.use_shifting or body is not None:
@@ -170,7 +171,8 @@ class Stepper:
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
-        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), ("kernel",))
+        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(),
+                                         ("kernel", "varh"))
         # with shifting: the concentration gradient, div r, the shift of a step and the
         # wall-contact flag, summed and computed at its half step (core.shifting's rows)
         self.shift = np.zeros((shifting.ROWS, n if self.use_shifting else 0))
@@ -195,7 +197,7 @@ class Stepper:
             self._rate_extra = (rows, cols, orders, counts, weights, cuts)
             kernel = strips.fluid_rates_blocks
         else:
-            self._rate_extra = (False, np.zeros(1)) if self.hs is None else (True, self.hs)
+            self._rate_extra = self._own_h()
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
         literals = GATHER_LITERALS if kernel is rates.fluid_rates else RATE_LITERALS
@@ -209,9 +211,18 @@ class Stepper:
         if body is not None:
             body.bind(self)
 
-    def _wall_args(self):
+    def _point_args(self):
+        """The arrays and constants that the walls' pressure and the probes read first."""
         return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
                 self.params.kernel)
+
+    def _wall_args(self):
+        return self._point_args() + self._own_h()
+
+    def _own_h(self):
+        """The loops' (varh, hs): whether each particle has its own smoothing length, and
+        those lengths (an unread one-element array without)."""
+        return (False, self._no_hs) if self.hs is None else (True, self.hs)
 
     def _shift_args(self, scale, speed_floor):
         return (self.f, self.ik, self.cell_start, self.grid, self.constants, self.params.kernel,
@@ -357,9 +368,9 @@ class Stepper:
 
     def _point_pass(self, dispatcher, *points):
         """Run ``dispatcher`` (a ``core.probe`` pass) over the stepper's arrays
-        (``_wall_args``) and ``points``, its other arguments with the output last; compiled
+        (``_point_args``) and ``points``, its other arguments with the output last; compiled
         for this stepper at its first call."""
-        args = self._wall_args() + points
+        args = self._point_args() + points
         entry = self._point_passes.get(dispatcher)
         if entry is None:
             entry = self._point_passes[dispatcher] = specialise(dispatcher, args, ("kernel",))

@@ -60,6 +60,45 @@ def test_a_run_at_a_smaller_h_is_the_uniform_loop_at_that_h():
     assert not np.allclose(_uniform_rates(st)[0][back][fluid], want[0][fluid], rtol=1e-3)
 
 
+def _walls_pressure(st, hs=None):
+    """(P, RHO) of the stepper's walls from its fluid's pressure, with the particles' own
+    smoothing lengths ``hs`` (the varh form) or, without, the run's h."""
+    from sphflow.core import rates
+    from sphflow.core.fields import P, RHO, WALL
+
+    rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
+    args = st._point_args() + ((False, np.zeros(1)) if hs is None else (True, hs))
+    specialise(rates.wall_pressure, args, ("kernel", "varh"))(*args)
+    walls = st.ik[KIND] == WALL
+    return st.w[P][walls].copy(), st.f[RHO][walls].copy()
+
+
+def test_walls_pressure_with_equal_smoothing_lengths_is_bitwise_the_uniform_walls():
+    st = cloud(wall_layers=3, gy=-9.81)
+    st.sort()
+    uniform = _walls_pressure(st)
+    assert uniform[0].max() > 0.0  # the walls read the fluid's pressure
+    for a, b in zip(uniform, _walls_pressure(st, np.full(st.n, st.params.h))):
+        np.testing.assert_array_equal(a, b)
+
+
+def test_walls_at_a_smaller_h_read_the_uniform_walls_at_that_h():
+    """Every particle, wall and fluid, at h' < h: the walls' pressure of a run whose h is h',
+    to round-off; and not that of the run's own h."""
+    small = 1.1 * DX
+    st = cloud(seed=4, wall_layers=3, gy=-9.81, h=1.4 * DX)
+    ref = cloud(seed=4, wall_layers=3, gy=-9.81, h=small)
+    st.sort()
+    ref.sort()
+    got = _walls_pressure(st, np.full(st.n, small))
+    want = _walls_pressure(ref)
+    order_st = np.argsort(st.ik[1][st.ik[KIND] != FLUID])  # the walls in their original order
+    order_ref = np.argsort(ref.ik[1][ref.ik[KIND] != FLUID])
+    for a, b in zip(got, want):
+        np.testing.assert_allclose(a[order_st], b[order_ref], rtol=1e-12, atol=1e-9)
+    assert not np.allclose(_walls_pressure(st)[0][order_st], want[0][order_ref], rtol=1e-3)
+
+
 def _two_sizes(seed=5):
     """A fluid-only cloud whose particles have smoothing lengths between 0.55 and 1 of the
     grid's h, at random, and the pair forces' total."""

@@ -80,12 +80,12 @@ def test_the_relative_time_step_does_not_see_a_uniform_translation():
 def test_specialise_takes_the_literals_by_name():
     st = cloud(n_side=4)
     args = st._wall_args()
-    entry = specialise(rates.wall_pressure, args, ("kernel",))
+    entry = specialise(rates.wall_pressure, args, ("kernel", "varh"))
     entry(*args)  # callable with the same arguments
     with pytest.raises(TypeError, match="kernal"):
-        specialise(rates.wall_pressure, args, ("kernal",))
+        specialise(rates.wall_pressure, args, ("kernal", "varh"))
     with pytest.raises(TypeError):
-        specialise(rates.wall_pressure, args[:-1], ("kernel",))
+        specialise(rates.wall_pressure, args[:-1], ("kernel", "varh"))
 
 
 _PROGRAM = r"""
