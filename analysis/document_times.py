@@ -23,11 +23,11 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from tests.test_docs import DOCUMENTS, steps  # noqa: E402
+from tests.test_docs import DOCUMENTS, command_env, steps  # noqa: E402
 
 
 def main(documents):
-    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}:{os.environ.get('PATH', '')}",
+    env = {**command_env(),
            "SPHFLOW_COMPILE_PROCESSES": os.environ.get("SPHFLOW_COMPILE_PROCESSES", "1")}
     total = 0.0
     for document in documents:

@@ -4,6 +4,7 @@ directory, at ``size=tiny``. Commands shown in ``bash`` blocks are not run here 
 commands, a cluster, an hour-long sweep), nor are the commands tested elsewhere
 (``sphflow-validate``: CI runs its quick tier; ``sphflow-bench``: tests/test_bench.py)."""
 
+import os
 import re
 import subprocess
 import sys
@@ -22,6 +23,12 @@ BLOCK = re.compile(r"^```(sh|python)\n(.*?)^```", re.S | re.M)
 def blocks(text):
     """[(language, code)] of the fenced sh and python blocks of a Markdown text."""
     return [(m.group(1), m.group(2)) for m in BLOCK.finditer(text)]
+
+
+def command_env():
+    """The environment the documents' commands run in: this Python's scripts first on PATH."""
+    bin_dir = Path(sys.executable).parent
+    return {**os.environ, "PATH": f"{bin_dir}:{os.environ.get('PATH', '')}"}
 
 
 def tiny(command):
@@ -67,14 +74,13 @@ def test_every_document_has_commands_to_run():
 @pytest.mark.slow
 @pytest.mark.parametrize("path", DOCUMENTS)
 def test_the_commands_of_a_document_run_as_written(path, tmp_path):
-    bin_dir = Path(sys.executable).parent
-    env_path = f"{bin_dir}:{__import__('os').environ.get('PATH', '')}"
+    env = command_env()
     for language, code in steps(path):
         if language == "python":
             cmd = [sys.executable, "-c", code]
         else:
             cmd = ["bash", "-c", code]
         done = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True,
-                              env={**__import__("os").environ, "PATH": env_path}, timeout=600)
+                              env=env, timeout=600)
         assert done.returncode == 0, (f"{path}: {code}\nexit {done.returncode}\n"
                                       f"{done.stdout[-2000:]}\n{done.stderr[-2000:]}")

@@ -37,6 +37,7 @@ def sorts_by_bands(threads, n):
 # the pair loops' compile-time switches, and the gather's smoothing length per particle
 RATE_LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting")
 GATHER_LITERALS = RATE_LITERALS + ("varh",)
+WALL_LITERALS = ("kernel", "varh")  # the walls' pressure's
 
 
 def specialise(dispatcher, args, literals):
@@ -171,8 +172,7 @@ class Stepper:
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
-        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(),
-                                         ("kernel", "varh"))
+        self._wall_pressure = specialise(rates.wall_pressure, self._wall_args(), WALL_LITERALS)
         # with shifting: the concentration gradient, div r, the shift of a step and the
         # wall-contact flag, summed and computed at its half step (core.shifting's rows)
         self.shift = np.zeros((shifting.ROWS, n if self.use_shifting else 0))

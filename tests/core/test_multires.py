@@ -6,7 +6,7 @@ import pytest
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, VMAX_MU
 from sphflow.core.multires import smoothing_lengths
 from sphflow.core.rates import fluid_rates
-from sphflow.core.step import GATHER_LITERALS, specialise
+from sphflow.core.step import GATHER_LITERALS, WALL_LITERALS, specialise
 from tests.helpers import DX, cloud, same_on_thread_counts
 
 
@@ -67,8 +67,8 @@ def _walls_pressure(st, hs=None):
     from sphflow.core.fields import P, RHO, WALL
 
     rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
-    args = st._point_args() + ((False, np.zeros(1)) if hs is None else (True, hs))
-    specialise(rates.wall_pressure, args, ("kernel", "varh"))(*args)
+    args = st._wall_args() if hs is None else st._point_args() + (True, hs)
+    specialise(rates.wall_pressure, args, WALL_LITERALS)(*args)
     walls = st.ik[KIND] == WALL
     return st.w[P][walls].copy(), st.f[RHO][walls].copy()
 

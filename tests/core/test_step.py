@@ -12,7 +12,7 @@ import pytest
 
 from sphflow.core import rates
 from sphflow.core.fields import FLUID, KIND, M, PID, RHO, U, X
-from sphflow.core.step import specialise
+from sphflow.core.step import WALL_LITERALS, specialise
 from tests.helpers import cloud
 
 
@@ -80,12 +80,12 @@ def test_the_relative_time_step_does_not_see_a_uniform_translation():
 def test_specialise_takes_the_literals_by_name():
     st = cloud(n_side=4)
     args = st._wall_args()
-    entry = specialise(rates.wall_pressure, args, ("kernel", "varh"))
+    entry = specialise(rates.wall_pressure, args, WALL_LITERALS)
     entry(*args)  # callable with the same arguments
     with pytest.raises(TypeError, match="kernal"):
         specialise(rates.wall_pressure, args, ("kernal", "varh"))
     with pytest.raises(TypeError):
-        specialise(rates.wall_pressure, args[:-1], ("kernel", "varh"))
+        specialise(rates.wall_pressure, args[:-1], WALL_LITERALS)
 
 
 _PROGRAM = r"""
