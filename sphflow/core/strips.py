@@ -360,10 +360,12 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
         # strips differ in work (water below, air above): spread each thread's share over
         # the height; which thread takes which strip never changes the result
         for k in nb.prange(count):
-            s = 2 * orders[colour, k] + colour
-            _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, s * rows,
-                        min((s + 1) * rows, ncy), 0, ncx, c, kernel, use_delta, tensile, walls,
-                        shifting, conc)
+            # a strip is a block as wide as the grid: its span typed as a block's (no literal
+            # 0 for cx0), so that the strips and blocks loops share one compiled pair loop
+            cy0, cy1, cx0, cx1 = _block_span(2 * orders[colour, k] + colour, ncx, ncy, rows,
+                                             ncx)
+            _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
+                        kernel, use_delta, tensile, walls, shifting, conc)
 
 
 @nb.njit(parallel=True, cache=True)
