@@ -21,7 +21,7 @@ import numpy as np
 
 from .cells import cell_of, row_span, stencil_rows
 from .fields import AX, AY, BODY, FLUID, KIND, M, PID, PR, RHO, TR, U, V, X, Y
-from .rates import pair_loop, pair_terms
+from .rates import pair_loop, pair_loop_at, pair_terms
 
 
 @nb.njit(parallel=True, cache=True)
@@ -105,13 +105,16 @@ def side_points(s, side, cos_b, sin_b, xk, yk, theta, xc, yc, axc, ayc, alpha, o
 
 
 @nb.njit(cache=True)
-def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, out):
+def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, out, varh, hs):
     """Fluid force on every body particle (at the sorted indices ``slots``) into out[0, b] (x)
     and out[1, b] (y), b its place in ``slots``. Serial: the body has a few hundred to a few
-    thousand particles, and a parallel loop here compiled for 2-3 s more."""
+    thousand particles, and a parallel loop here compiled for 2-3 s more. With ``varh`` (a
+    literal) each particle has its own smoothing length ``hs`` and a pair takes the mean of
+    its two, as in ``rates.fluid_rates``: each pair's force is the reaction of the fluid's."""
     kernel = nb.literally(kernel)
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
+    varh = nb.literally(varh)
     x = f[X]
     y = f[Y]
     u = f[U]
@@ -126,6 +129,7 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, ou
         i = slots[b]
         xi = x[i]
         yi = y[i]
+        hi = hs[i] if varh else 0.0
         cx, cy = cell_of(xi, yi, grid)
         fx = 0.0
         fy = 0.0
@@ -138,11 +142,15 @@ def body_forces(f, w, ik, cell_start, grid, c, kernel, tensile, walls, slots, ou
                 dx = xi - x[j]
                 dy = yi - y[j]
                 r2 = dx * dx + dy * dy
-                if r2 >= lc.supp2:
+                if varh:  # the pair's constants at the mean of the two smoothing lengths
+                    lp = pair_loop_at(c, 0.5 * (hi + hs[j]))
+                else:
+                    lp = lc
+                if r2 >= lp.supp2:
                     continue
                 fij, _, coef, _ = pair_terms(kernel, tensile, walls, r2, dx, dy, u[i] - u[j],
                                              v[i] - v[j], pr[i], pr[j], rho[i], rho[j], tr[i],
-                                             tr[j], BODY, x[i], y[i], lc)
+                                             tr[j], BODY, x[i], y[i], lp)
                 fx -= coef * m[j] * fij * dx
                 fy -= coef * m[j] * fij * dy
         out[0, b] = m[i] * fx
@@ -210,13 +218,13 @@ class RigidBody:
         self.slots = np.zeros(self.lx.size, dtype=np.int64)
         self.find_slots(stepper)
         self._forces = specialise(body_forces, self._force_args(stepper),
-                                  ("kernel", "tensile", "walls"))
+                                  ("kernel", "tensile", "walls", "varh"))
         self.place(stepper)
 
     def _force_args(self, stepper):
         return (stepper.f, stepper.w, stepper.ik, stepper.cell_start, stepper.grid,
                 stepper.constants, stepper.params.kernel, stepper.use_tensile, stepper.walls,
-                self.slots, self.out)
+                self.slots, self.out) + stepper._own_h()
 
     # dynamics --------------------------------------------------------------------------
     def evaluate(self, stepper):

@@ -14,7 +14,8 @@ change of size three times as much (docs/record; ``analysis/prototypes/varh_mean
 Built: the gather pair loop's form (``rates.fluid_rates`` with the literal ``varh`` and the
 particles' ``hs``; with every h_i equal to the run's h it gives bitwise the uniform loop's
 rates), the walls' and bodies' pressure (``rates.wall_pressure``, the same literal: a
-wall-fluid pair's kernel and support at the mean h), ``smoothing_lengths``, and the
+wall-fluid pair's kernel and support at the mean h), the force on a body (``body.body_forces``,
+the same literal: each pair's force the reaction of the fluid's), ``smoothing_lengths``, and the
 stepper's option (``Stepper(..., own_h=True)``: the h's after every sort, the time step from
 the smallest; the cell grid of params.h, the largest). Measured (docs/record, "variable
 resolution"): an abrupt change of size stirs a still tank; with wall layers at the spacing of
@@ -22,9 +23,10 @@ the water beside them and about eight rows graded from one spacing to the other,
 still as a uniformly fine tank (``analysis/two_level_tank.py --walls``).
 
 Not built yet (issue 32): the strip and block loops' form, the gauges' and the body's
-surface stations (``core.probe``), the shifting's distances, the body's per-particle form, the
-config's switch (``refine.*``), a transition band or grading, a layout of several spacings and
-a neighbour search that spares fine particles the coarse cells.
+surface stations (``core.probe``), the shifting's distances, the config's switch
+(``refine.*``), a layout of several spacings (its transition band or grading, and the wall and
+body layers at the local spacing) and a neighbour search that spares fine particles the coarse
+cells.
 """
 
 import numba as nb

@@ -104,7 +104,8 @@ class Stepper:
     original index, and ``snapshot`` returns fields in the original order. With ``own_h``
     each particle has a smoothing length of its own, from its mass (``core.multires``:
     params.h is then the largest and params.dx its spacing; the time step takes the
-    smallest); built for the gather loop without shifting or a body, not yet a config key.
+    smallest); built for the gather loop without shifting (a body's forces take the pairs'
+    mean h too), not yet a config key.
     """
 
     def __init__(self, x, y, u, v, rho, m, kind, box, params: Params, body=None,
@@ -163,9 +164,9 @@ class Stepper:
         self._no_hs = np.zeros(1)
         self.h_min = params.h  # the time step's h
         if own_h:
-            if params.parallel != "gather" or self.use_shifting or body is not None:
+            if params.parallel != "gather" or self.use_shifting:
                 raise ValueError("a smoothing length per particle is built for the gather "
-                                 "loop without shifting and without a body (issue 32)")
+                                 "loop without shifting (issue 32)")
             self.hs = np.zeros(n)
             multires.smoothing_lengths(self.f, params.h / params.dx, params.rho0, self.hs)
             self.h_min = float(self.hs.min())  # the masses, so the h's, never change

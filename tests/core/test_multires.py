@@ -155,6 +155,23 @@ def test_a_stepper_with_its_own_h_keeps_each_particles_h_through_the_sorts():
     assert len(set(np.round(st.hs / DX, 6))) == 2
 
 
+def test_the_force_on_a_body_of_two_sizes_is_the_reaction_of_the_force_on_the_fluid():
+    """The body test's scene (a jittered block with a prescribed body just above it), every
+    particle's mass, fluid and body, scaled by 0.3-1 at random: its h by 0.55-1."""
+    st = cloud(n_side=12, seed=2, jitter=0.15, speed=0.2, body="prescribed", alpha=0.02,
+               delta=0.1, h=2.0 * DX, own_h=True)
+    st.f[M] *= np.random.default_rng(7).uniform(0.3, 1.0, st.n)
+    st.prepare()
+    assert np.ptp(st.hs) > 0.3 * st.params.h  # the sizes differ
+    fluid = st.ik[KIND] == FLUID
+    m = st.f[M][fluid]
+    on_fluid = np.array([np.sum(m * st.f[AX][fluid]), np.sum(m * st.f[AY][fluid])])
+    force = st.body.force[:2].copy()
+    assert np.abs(force).max() > 0  # the body is in contact
+    # the fluid's pairs with the body take their mean h, so the body's must too, or this fails
+    np.testing.assert_allclose(force, -on_fluid, rtol=1e-10, atol=1e-12 * np.abs(on_fluid).max())
+
+
 @pytest.mark.parametrize("override", [{"parallel": "strips"}, {"shifting": 0.5}])
 def test_own_h_is_refused_where_it_is_not_built(override):
     with pytest.raises(ValueError, match="issue 32"):
