@@ -37,7 +37,7 @@ def sorts_by_bands(threads, n):
 # the pair loops' compile-time switches, and the gather's smoothing length per particle
 RATE_LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting")
 GATHER_LITERALS = RATE_LITERALS + ("varh",)
-WALL_LITERALS = ("kernel", "varh")  # the walls' pressure's
+WALL_LITERALS = ("kernel", "varh")  # the walls' pressure's and the probes'
 
 
 def specialise(dispatcher, args, literals):
@@ -369,12 +369,13 @@ class Stepper:
 
     def _point_pass(self, dispatcher, *points):
         """Run ``dispatcher`` (a ``core.probe`` pass) over the stepper's arrays
-        (``_point_args``) and ``points``, its other arguments with the output last; compiled
-        for this stepper at its first call."""
-        args = self._point_args() + points
+        (``_point_args``), its smoothing lengths (``_own_h`` and the smallest, the points') and
+        ``points``, its other arguments with the output last; compiled for this stepper at its
+        first call."""
+        args = self._wall_args() + (self.h_min,) + points
         entry = self._point_passes.get(dispatcher)
         if entry is None:
-            entry = self._point_passes[dispatcher] = specialise(dispatcher, args, ("kernel",))
+            entry = self._point_passes[dispatcher] = specialise(dispatcher, args, WALL_LITERALS)
         entry(*args)
 
     def probe(self, px, py, pax, pay):

@@ -99,6 +99,42 @@ def test_walls_at_a_smaller_h_read_the_uniform_walls_at_that_h():
     assert not np.allclose(_walls_pressure(st)[0][order_st], want[0][order_ref], rtol=1e-3)
 
 
+def _probe(st, hs=None, hp=0.0):
+    """The stepper's probe along a line just above its floor and through its water, with the
+    particles' own smoothing lengths ``hs`` and the points' ``hp`` (the varh form) or,
+    without, the run's h."""
+    from sphflow.core import probe, rates
+
+    px = np.linspace(0.005, 0.13, 9)
+    py = np.linspace(0.0, 0.12, 9)
+    points = (px, py, np.zeros(9), np.zeros(9), np.empty(9))
+    rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
+    if hs is None:
+        return st.probe(*points[:4])
+    args = st._point_args() + (True, hs, hp) + points
+    specialise(probe.probe_pressure, args, WALL_LITERALS)(*args)
+    return points[-1]
+
+
+def test_probes_with_equal_smoothing_lengths_read_bitwise_the_uniform_probes():
+    st = cloud(seed=4, wall_layers=3, gy=-9.81)
+    st.sort()
+    uniform = _probe(st)
+    assert np.isfinite(uniform).all() and uniform.max() > 0.0
+    np.testing.assert_array_equal(_probe(st, np.full(st.n, st.params.h), st.params.h), uniform)
+
+
+def test_probes_at_a_smaller_h_read_the_uniform_probes_at_that_h():
+    small = 1.1 * DX
+    st = cloud(seed=4, wall_layers=3, gy=-9.81, h=1.4 * DX)
+    ref = cloud(seed=4, wall_layers=3, gy=-9.81, h=small)
+    st.sort()
+    ref.sort()
+    want = _probe(ref)
+    np.testing.assert_allclose(_probe(st, np.full(st.n, small), small), want, rtol=1e-12)
+    assert not np.allclose(_probe(st), want, rtol=1e-3)
+
+
 def _two_sizes(seed=5):
     """A fluid-only cloud whose particles have smoothing lengths between 0.55 and 1 of the
     grid's h, at random, and the pair forces' total."""
