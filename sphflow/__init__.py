@@ -2,6 +2,7 @@
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -24,3 +25,7 @@ def _numba_cache_dir():
 
 
 os.environ.setdefault("NUMBA_CACHE_DIR", _numba_cache_dir())
+if "numba" in sys.modules:  # imported before sphflow, it read its config before the line above
+    from numba.core import config as _numba_config
+
+    _numba_config.reload_config()
