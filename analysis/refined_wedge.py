@@ -4,7 +4,8 @@ the uniform run at ``--size`` (its spacing dx_f; strips and gather), the uniform
 coarse spacing ``ratio**levels`` dx_f, and the graded layout (``scenes.graded``: the region
 around the wedge at dx_f, ``--rows`` graded rows per level, the rest coarse; the wedge's
 layers at dx_f, the tank's walls coarse) run with a smoothing length per particle
-(``Stepper(own_h=True)``, the gather loop; the probes of ``surface.nc`` at the finest h).
+(``Stepper(own_h=True)``, the strips and the gather loops; the probes of ``surface.nc`` at the
+finest h).
 
     python analysis/refined_wedge.py --size 25000 --t-end 0.026 --out runs/refined
     python analysis/refined_wedge.py --size 100000 --levels 1,2 --t-end 0.03 --out runs/refined
@@ -82,9 +83,9 @@ def refined_particles(scene, dx_c, levels, ratio, rows, layers, rho0, region):
     return parts, body
 
 
-def run_refined(spec, plan_f, levels, ratio, rows, out_dir):
-    """The refined run of the fine plan ``plan_f``'s scene into ``out_dir``; its loop seconds
-    and particle counts."""
+def run_refined(spec, plan_f, levels, ratio, rows, out_dir, parallel="strips"):
+    """The refined run of the fine plan ``plan_f``'s scene into ``out_dir`` with the pair loop
+    ``parallel``: its simulation, final record and particles."""
     from sphflow.core.step import Stepper
     from sphflow.run import provenance, simulation, threads_in_use
 
@@ -95,7 +96,7 @@ def run_refined(spec, plan_f, levels, ratio, rows, out_dir):
     scene.depth = scene.surface(dx_c)  # the fine and coarse roundings agree
     region = region_of(scene, dx_f, plan_f.t_end)
     p = plan_f.params
-    params = dataclasses.replace(p, h=p.h * ratio ** levels, dx=dx_c, parallel="gather")
+    params = dataclasses.replace(p, h=p.h * ratio ** levels, dx=dx_c, parallel=parallel)
     parts, body = refined_particles(scene, dx_c, levels, ratio, rows, plan_f.layers, p.rho0,
                                     region)
     plan = dataclasses.replace(plan_f, scene=scene, params=params)  # dx: the finest
@@ -140,6 +141,8 @@ def main(argv=None):
     ap.add_argument("--ratio", type=int, default=2)
     ap.add_argument("--rows", type=int, default=8)
     ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--parallel", default="strips,gather",
+                    help="comma-separated pair loops of the refined runs")
     ap.add_argument("--skip-uniform", action="store_true", help="only the refined runs")
     ap.add_argument("--out", default="runs/refined")
     a = ap.parse_args(argv)
@@ -176,11 +179,12 @@ def main(argv=None):
         outcome = run(spec, d)
         row(name, d, plan_of(spec).dx)
         print(f"{name}: {outcome.status}", flush=True)
-    for lv in levels:
-        d = out / f"refined_{lv}"
-        sim, _, _ = run_refined(spec_f, plan_f, lv, a.ratio, a.rows, d)
-        row(f"refined, {lv} level(s) of x{a.ratio}, {a.rows} rows", d, plan_f.dx)
-        print(f"refined {lv}: {sim.status} {sim.message or ''}", flush=True)
+    for parallel in a.parallel.split(","):
+        for lv in levels:
+            d = out / f"refined_{lv}_{parallel}"
+            sim, _, _ = run_refined(spec_f, plan_f, lv, a.ratio, a.rows, d, parallel)
+            row(f"graded, {lv} level(s) of x{a.ratio}, {a.rows} rows, {parallel}", d, plan_f.dx)
+            print(f"refined {lv} {parallel}: {sim.status} {sim.message or ''}", flush=True)
     ref_prof = next((r[6] for r in rows if r[0] == "uniform fine, strips"), None)
     print("| run | particles | finest dx mm | steps | loop s | Cp_max (error) | eta_max (error) "
           "| RMS Cp(eta) - uniform fine's / Cp_max |")

@@ -24,13 +24,13 @@ def main(argv=None):
 
     from sphflow.bench import Case
     from sphflow.core import rates
-    from sphflow.core.step import GATHER_LITERALS, specialise
+    from sphflow.core.step import RATE_LITERALS, specialise
 
     numba.set_num_threads(a.threads)
     st = Case(a.scene, a.size, "gather", 5).stepper
-    uniform_args = st._rate_args() + (False, np.zeros(1))
-    varh_args = st._rate_args() + (True, np.full(st.n, st.params.h))
-    loops = {name: (specialise(rates.fluid_rates, args, GATHER_LITERALS), args)
+    uniform_args = st._rate_args(own_h=(False, np.zeros(1)))
+    varh_args = st._rate_args(own_h=(True, np.full(st.n, st.params.h)))
+    loops = {name: (specialise(rates.fluid_rates, args, RATE_LITERALS), args)
              for name, args in (("uniform", uniform_args), ("varh", varh_args))}
     times = {name: [] for name in loops}
     for _ in range(a.calls):

@@ -19,7 +19,6 @@ import math
 
 import numba as nb
 
-from .fields import P
 from .kernels import SUPPORT
 from .rates import extrapolated_pressure
 

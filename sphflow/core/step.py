@@ -34,9 +34,8 @@ def sorts_by_bands(threads, n):
     return threads > 1 and threads * n >= BAND_SORT_WORK
 
 
-# the pair loops' compile-time switches, and the gather's smoothing length per particle
-RATE_LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting")
-GATHER_LITERALS = RATE_LITERALS + ("varh",)
+# the pair loops' compile-time switches, the last a smoothing length per particle
+RATE_LITERALS = ("kernel", "use_delta", "tensile", "walls", "shifting", "varh")
 WALL_LITERALS = ("kernel", "varh")  # the walls' pressure's and the probes'
 
 
@@ -104,7 +103,7 @@ class Stepper:
     original index, and ``snapshot`` returns fields in the original order. With ``own_h``
     each particle has a smoothing length of its own, from its mass (``core.multires``:
     params.h is then the largest and params.dx its spacing; the time step takes the
-    smallest); built for the gather loop without shifting (a body's forces take the pairs'
+    smallest); built for every pair loop, without shifting (a body's forces take the pairs'
     mean h too), not yet a config key.
     """
 
@@ -164,9 +163,9 @@ class Stepper:
         self._no_hs = np.zeros(1)
         self.h_min = params.h  # the time step's h
         if own_h:
-            if params.parallel != "gather" or self.use_shifting:
-                raise ValueError("a smoothing length per particle is built for the gather "
-                                 "loop without shifting (issue 32)")
+            if self.use_shifting:
+                raise ValueError("a smoothing length per particle is built without shifting "
+                                 "(issue 32)")
             self.hs = np.zeros(n)
             multires.smoothing_lengths(self.f, params.h / params.dx, params.rho0, self.hs)
             self.h_min = float(self.hs.min())  # the masses, so the h's, never change
@@ -198,16 +197,15 @@ class Stepper:
             self._rate_extra = (rows, cols, orders, counts, weights, cuts)
             kernel = strips.fluid_rates_blocks
         else:
-            self._rate_extra = self._own_h()
+            self._rate_extra = ()
             kernel = rates.fluid_rates
         threads = (1,) if params.parallel == "blocks" else ()  # the threads in use, per call
-        literals = GATHER_LITERALS if kernel is rates.fluid_rates else RATE_LITERALS
         self._fluid_rates = specialise(kernel, self._rate_args() + self._rate_extra + threads,
-                                       literals)
+                                       RATE_LITERALS)
         self._fluid_rates_shifting = None  # the half step's loop, with the shifting's sums
         if self.use_shifting:
             self._fluid_rates_shifting = specialise(
-                kernel, self._rate_args(True) + self._rate_extra + threads, literals)
+                kernel, self._rate_args(True) + self._rate_extra + threads, RATE_LITERALS)
         self.body = body
         if body is not None:
             body.bind(self)
@@ -229,10 +227,12 @@ class Stepper:
         return (self.f, self.ik, self.cell_start, self.grid, self.constants, self.params.kernel,
                 scale, speed_floor, self.params.shifting_walls == "hold", self.shift)
 
-    def _rate_args(self, shifting=False):
+    def _rate_args(self, shifting=False, own_h=None):
+        """The pair loops' arguments before their strategy's (``_rate_extra``); ``own_h``: a
+        (varh, hs) in place of the stepper's (``_own_h``)."""
         return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
                 self.params.kernel, self.use_delta, self.use_tensile, self.walls, shifting,
-                self.shift)
+                self.shift) + (own_h or self._own_h())
 
     # -- phases -------------------------------------------------------------------------
     def sort(self, rows=REORDER_HALF, predict_dt=None):

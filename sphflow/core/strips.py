@@ -36,7 +36,7 @@ import numpy as np
 from .cells import row_span, spread_order
 from .fields import AX, AY, DRHO, FLUID, KIND, M, PR, RHO, TR, U, V, VMAX_MU, X, Y
 from .kernels import SUPPORT
-from .rates import concentration_weight, pair_loop, pair_terms
+from .rates import concentration_weight, pair_loop, pair_loop_at, pair_terms
 from .shifting import WALL_ROW
 
 
@@ -144,13 +144,15 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
 
 @nb.njit(cache=True)
 def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, kernel, use_delta,
-                tensile, walls, shifting, conc):
+                tensile, walls, shifting, conc, varh, hs):
     """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
     run's ``Constants`` c and the grid's ``reach``: each pair (i, j) computed once and applied
     to both particles (to fluid ones only). Particle i's partners are the later particles of
     its own cell and the ``reach`` cells to its right (one run of the sorted order), then the
     cells cx - reach .. cx + reach of each of the ``reach`` rows above, in that order. With
-    ``shifting`` the pairs' concentration terms go into ``conc`` too.
+    ``shifting`` the pairs' concentration terms go into ``conc`` too. With ``varh`` each
+    particle has its own smoothing length ``hs`` and a pair takes the mean of its two
+    (``core.multires``; the grid's cells hold the largest support).
 
     Particle i's sums stay in locals across its partners and are stored once after them: no
     partner is i, so they are the same additions in the same order, bitwise. The pair's body is
@@ -171,12 +173,12 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
     for cy in range(cy0, cy1):
         row = cy * ncx
         for cx in range(cx0, cx1):
-            c = row + cx
+            cell = row + cx
             x_lo = max(cx - reach, 0)
             x_hi = min(cx + reach, ncx - 1) + 1
             y_hi = min(cy + reach + 1, ncy)
             right_end = cell_start[row + x_hi]
-            for i in range(cell_start[c], cell_start[c + 1]):
+            for i in range(cell_start[cell], cell_start[cell + 1]):
                 ki = kind[i]
                 xi = x[i]
                 yi = y[i]
@@ -190,6 +192,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                 ayi = f[AY, i]
                 drhoi = f[DRHO, i]
                 mui = w[VMAX_MU, i]
+                hi = hs[i] if varh else 0.0
                 if shifting:
                     c0i = conc[0, i]
                     c1i = conc[1, i]
@@ -202,7 +205,11 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                     dx = xi - x[j]
                     dy = yi - y[j]
                     r2 = dx * dx + dy * dy
-                    if r2 >= lc.supp2:
+                    if varh:  # the pair's constants at the mean of the two h's
+                        lp = pair_loop_at(c, 0.5 * (hi + hs[j]))
+                    else:
+                        lp = lc
+                    if r2 >= lp.supp2:
                         continue
                     rhoj = rho[j]
                     both = ki == FLUID and kj == FLUID
@@ -212,7 +219,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                     yw = y[j] if ki == FLUID else yi
                     fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy,
                                                       ui - u[j], vi - v[j], pri, pr[j], rhoi,
-                                                      rhoj, tri, tr[j], kw, xw, yw, lc)
+                                                      rhoj, tri, tr[j], kw, xw, yw, lp)
                     mj = m[j]
                     gx = coef * fij * dx
                     gy = coef * fij * dy
@@ -234,12 +241,12 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                         w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
                     if use_delta:
                         if both:
-                            g = lc.diff * fij * r2 / (r2 + lc.eta2)
-                            drho = rhoj - rhoi - lc.hydro * dy
+                            g = lp.diff * fij * r2 / (r2 + lp.eta2)
+                            drho = rhoj - rhoi - lp.hydro * dy
                             drhoi -= g * drho * mj / rhoj
                             f[DRHO, j] -= g * (-drho) * mi / rhoi
                     if shifting:
-                        a, d = concentration_weight(kernel, r2, fij, lc)
+                        a, d = concentration_weight(kernel, r2, fij, lp)
                         if ki == FLUID:
                             volj = mj / rhoj
                             c0i += a * volj * dx
@@ -263,7 +270,11 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                         dx = xi - x[j]
                         dy = yi - y[j]
                         r2 = dx * dx + dy * dy
-                        if r2 >= lc.supp2:
+                        if varh:  # the pair's constants at the mean of the two h's
+                            lp = pair_loop_at(c, 0.5 * (hi + hs[j]))
+                        else:
+                            lp = lc
+                        if r2 >= lp.supp2:
                             continue
                         rhoj = rho[j]
                         both = ki == FLUID and kj == FLUID
@@ -273,7 +284,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                         yw = y[j] if ki == FLUID else yi
                         fij, vdotr, coef, mu = pair_terms(kernel, tensile, walls, r2, dx, dy,
                                                           ui - u[j], vi - v[j], pri, pr[j], rhoi,
-                                                          rhoj, tri, tr[j], kw, xw, yw, lc)
+                                                          rhoj, tri, tr[j], kw, xw, yw, lp)
                         mj = m[j]
                         gx = coef * fij * dx
                         gy = coef * fij * dy
@@ -295,12 +306,12 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
                             w[VMAX_MU, j] = max(w[VMAX_MU, j], mu)
                         if use_delta:
                             if both:
-                                g = lc.diff * fij * r2 / (r2 + lc.eta2)
-                                drho = rhoj - rhoi - lc.hydro * dy
+                                g = lp.diff * fij * r2 / (r2 + lp.eta2)
+                                drho = rhoj - rhoi - lp.hydro * dy
                                 drhoi -= g * drho * mj / rhoj
                                 f[DRHO, j] -= g * (-drho) * mi / rhoi
                         if shifting:
-                            a, d = concentration_weight(kernel, r2, fij, lc)
+                            a, d = concentration_weight(kernel, r2, fij, lp)
                             if ki == FLUID:
                                 volj = mj / rhoj
                                 c0i += a * volj * dx
@@ -330,7 +341,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
-                       conc, rows, orders):
+                       conc, varh, hs, rows, orders):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
     strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows`` and
     ``orders = strip_orders(ncy, rows)``)."""
@@ -339,6 +350,7 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
     shifting = nb.literally(shifting)
+    varh = nb.literally(varh)
     n = f.shape[1]
     kind = ik[KIND]
     gx, gy = c.gx, c.gy
@@ -365,12 +377,12 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             cy0, cy1, cx0, cx1 = _block_span(2 * orders[colour, k] + colour, ncx, ncy, rows,
                                              ncx)
             _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
-                        kernel, use_delta, tensile, walls, shifting, conc)
+                        kernel, use_delta, tensile, walls, shifting, conc, varh, hs)
 
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
-                       conc, rows, cols, orders, counts, weights, cuts, threads):
+                       conc, varh, hs, rows, cols, orders, counts, weights, cuts, threads):
     """``fluid_rates_strips`` over blocks of ``rows`` x ``cols`` cells in four colours:
     ``orders, counts = block_orders(ncx, ncy, rows, cols)``, room for the ``block_weights``
     (one per block) and for the ``share_cuts`` of the ``threads`` in use (shape
@@ -380,6 +392,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
     tensile = nb.literally(tensile)
     walls = nb.literally(walls)
     shifting = nb.literally(shifting)
+    varh = nb.literally(varh)
     _start_rates(f, w, ik, c.gx, c.gy, shifting, conc)
     ncx, ncy = grid.nx, grid.ny
     block_weights(ik, cell_start, ncx, ncy, rows, cols, weights)
@@ -389,7 +402,7 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
                 _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
-                            kernel, use_delta, tensile, walls, shifting, conc)
+                            kernel, use_delta, tensile, walls, shifting, conc, varh, hs)
 
 
 @nb.njit(inline="always", cache=True)

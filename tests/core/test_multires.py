@@ -1,24 +1,30 @@
 """A smoothing length per particle (``core.multires``, the gather loop's ``varh`` form)."""
 
+import numba
 import numpy as np
 import pytest
 
 from sphflow.core.fields import AX, AY, DRHO, FLUID, KIND, M, VMAX_MU
 from sphflow.core.multires import smoothing_lengths
 from sphflow.core.rates import fluid_rates
-from sphflow.core.step import GATHER_LITERALS, WALL_LITERALS, specialise
+from sphflow.core.step import RATE_LITERALS, WALL_LITERALS, specialise
 from tests.helpers import DX, cloud, same_on_thread_counts
 
 
 def _rates(st, hs, shifting=False):
     """(AX, AY, DRHO, VMAX_MU) of the stepper's fluid at its current state, with the
-    particles' smoothing lengths ``hs`` (in its sorted order) through the varh form."""
-    from sphflow.core import rates
+    particles' smoothing lengths ``hs`` (in its sorted order) through the varh form of the
+    stepper's pair loop (gather, strips or blocks)."""
+    from sphflow.core import rates, strips
 
     rates.fluid_pressure(st.f, st.w, st.ik, st.constants)
     st._wall_pressure(*st._wall_args())
-    args = st._rate_args(shifting) + (True, hs)
-    specialise(fluid_rates, args, GATHER_LITERALS)(*args)
+    loop = {"gather": fluid_rates, "strips": strips.fluid_rates_strips,
+            "blocks": strips.fluid_rates_blocks}[st.params.parallel]
+    args = st._rate_args(shifting, (True, hs)) + st._rate_extra
+    if st.params.parallel == "blocks":
+        args += (numba.get_num_threads(),)
+    specialise(loop, args, RATE_LITERALS)(*args)
     return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
 
 
@@ -135,10 +141,10 @@ def test_probes_at_a_smaller_h_read_the_uniform_probes_at_that_h():
     assert not np.allclose(_probe(st), want, rtol=1e-3)
 
 
-def _two_sizes(seed=5):
+def _two_sizes(seed=5, parallel="gather"):
     """A fluid-only cloud whose particles have smoothing lengths between 0.55 and 1 of the
     grid's h, at random, and the pair forces' total."""
-    st = cloud(n_side=16, seed=seed, delta=0.1, alpha=0.2, h=2.0 * DX)
+    st = cloud(n_side=16, seed=seed, delta=0.1, alpha=0.2, h=2.0 * DX, parallel=parallel)
     st.sort()
     rng = np.random.default_rng(seed)
     hs = st.params.h * rng.uniform(0.55, 1.0, st.n)
@@ -157,9 +163,24 @@ def test_pair_forces_of_particles_of_two_sizes_are_equal_and_opposite():
     assert not np.allclose(_rates(st, np.full(st.n, st.params.h))[0], ax, rtol=1e-3)
 
 
-def test_rates_of_two_sizes_are_bitwise_the_same_on_any_thread_count():
-    st, hs = _two_sizes(seed=6)
+@pytest.mark.parametrize("parallel", ["gather", "strips", "blocks"])
+def test_rates_of_two_sizes_are_bitwise_the_same_on_any_thread_count(parallel):
+    st, hs = _two_sizes(seed=6, parallel=parallel)
     same_on_thread_counts(lambda: _rates(st, hs))
+
+
+@pytest.mark.parametrize("parallel", ["strips", "blocks"])
+def test_the_symmetric_loops_of_two_sizes_give_the_gathers_rates(parallel):
+    """Each pair once, applied to both (strips, blocks), against every particle summing its
+    own (gather): the same rates to round-off; and at equal h's bitwise their uniform loop's."""
+    st, hs = _two_sizes(seed=6, parallel=parallel)
+    ref, _ = _two_sizes(seed=6)
+    want = _rates(ref, hs)
+    for a, b in zip(_rates(st, hs), want):
+        np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
+    uniform = _uniform_rates(st)
+    for a, b in zip(_rates(st, np.full(st.n, st.params.h)), uniform):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_smoothing_lengths_follow_the_mass():
@@ -208,7 +229,6 @@ def test_the_force_on_a_body_of_two_sizes_is_the_reaction_of_the_force_on_the_fl
     np.testing.assert_allclose(force, -on_fluid, rtol=1e-10, atol=1e-12 * np.abs(on_fluid).max())
 
 
-@pytest.mark.parametrize("override", [{"parallel": "strips"}, {"shifting": 0.5}])
-def test_own_h_is_refused_where_it_is_not_built(override):
+def test_own_h_is_refused_with_shifting():
     with pytest.raises(ValueError, match="issue 32"):
-        cloud(own_h=True, **override)
+        cloud(own_h=True, shifting=0.5)
