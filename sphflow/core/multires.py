@@ -11,26 +11,27 @@ to round-off. (Oger et al. 2006 ran wedge entries with a variable smoothing leng
 mean.) The other symmetric form, the mean of the two kernels, stirred a still tank across a
 change of size three times as much (docs/record; ``analysis/prototypes/varh_mean_kernel.patch``).
 
-Built: the gather pair loop's form (``rates.fluid_rates`` with the literal ``varh`` and the
-particles' ``hs``; with every h_i equal to the run's h it gives bitwise the uniform loop's
-rates), the walls' and bodies' pressure (``rates.wall_pressure``, the same literal: a
-wall-fluid pair's kernel and support at the mean h), the force on a body (``body.body_forces``,
-the same literal: each pair's force the reaction of the fluid's), the gauges and the body's
-surface stations (``core.probe``, the same literal: a point at the smallest h), the graded
-layout of a tank's water (``scenes.graded``), ``smoothing_lengths``, and the
-stepper's option (``Stepper(..., own_h=True)``: the h's after every sort, the time step from
-the smallest; the cell grid of params.h, the largest). Measured (docs/record, "variable
-resolution"): an abrupt change of size stirs a still tank; with wall layers at the spacing of
-the water beside them and about eight rows graded from one spacing to the other, it stays as
-still as a uniformly fine tank (``analysis/two_level_tank.py --walls``); a forced 30-degree
-wedge in a graded tank reads the uniformly fine tank's pressure profile within 2.4% of Cp_max
-with 40% of its particles (``analysis/refined_wedge.py``).
+Built: the pair loops' form (``rates.fluid_rates``, ``strips.fluid_rates_strips`` and
+``fluid_rates_blocks`` with the literal ``varh`` and the particles' ``hs``; with every h_i
+equal to the run's h each gives bitwise its uniform loop's rates), the walls' and bodies'
+pressure (``rates.wall_pressure``, the same literal: a wall-fluid pair's kernel and support at
+the mean h), the force on a body (``body.body_forces``, the same literal: each pair's force the
+reaction of the fluid's), the gauges and the body's surface stations (``core.probe``, the same
+literal: a point at the smallest h), the graded layout of a tank's water (``scenes.graded``),
+``smoothing_lengths``, and the stepper's option (``Stepper(..., own_h=True)``: the h's after
+every sort, the time step from the smallest; the cell grid of params.h, the largest). Measured
+(docs/record, "variable resolution"): an abrupt change of size stirs a still tank; with wall
+layers at the spacing of the water beside them and about eight rows graded from one spacing to
+the other, it stays as still as a uniformly fine tank (``analysis/two_level_tank.py --walls``);
+a forced 30-degree wedge in a graded tank reads the uniformly fine tank's pressure profile
+within 2.4% of Cp_max with 40% of its particles in 0.57 of the loop time
+(``analysis/refined_wedge.py``).
 
-Not built yet (issue 32): the strip and block loops' form, the shifting's distances, the
-config's switch (``refine.*``) with the scenes' regions and their wall and body layers at the
-local spacing (``analysis/refined_wedge.py`` is the wedge's prototype), and a neighbour search
-that spares fine particles the coarse cells (a graded wedge of two levels took longer than one
-of one level: docs/record).
+Not built yet (issue 32): the shifting's distances, the config's switch (``refine.*``) with the
+scenes' regions and their wall and body layers at the local spacing
+(``analysis/refined_wedge.py`` is the wedge's prototype), and a neighbour search that spares
+fine particles the coarse cells (a graded wedge of two levels took longer than one of one
+level: docs/record).
 """
 
 import numba as nb
