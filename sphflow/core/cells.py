@@ -255,3 +255,57 @@ def sort_by_bands(keys, old_start, ncx, ncy, bounds, band_n, cell_start, cursor,
                 cursor[k] += 1
     cell_start[ncx * ncy] = keys.size
     return True
+
+
+@nb.njit(inline="always", cache=True)
+def stencil_rows_at(cy, grid, reach):
+    """``stencil_rows`` for a reach of its own (a cell's, ``cell_reach``)."""
+    return max(cy - reach, 0), min(cy + reach + 1, grid.ny)
+
+
+@nb.njit(inline="always", cache=True)
+def row_span_at(cell_start, grid, ry, cx, reach):
+    """``row_span`` for a reach of its own (a cell's, ``cell_reach``)."""
+    row = ry * grid.nx
+    return (cell_start[row + max(cx - reach, 0)],
+            cell_start[row + min(cx + reach, grid.nx - 1) + 1])
+
+
+@nb.njit(parallel=True, cache=True)
+def cell_reach(cell_start, hs, grid, scratch, reach):
+    """Each cell's reach for particles of their own smoothing length (``hs``, sorted): a pair
+    (i, j) interacts within h_i + h_j (the support of their mean h), so the cells a particle of
+    cell c must search span ceil((H_c + N_c) / size) on each side, H_c the largest h in c and
+    N_c the largest within the grid's own reach k of c (that of the largest h's, which bounds
+    every pair; the largest along the rows, then along the columns). So fine particles away
+    from coarse ones search a stencil of their own size, not of the coarsest support:
+    ``reach[c]`` (at most k; an empty cell's is never set nor used). ``scratch`` holds two
+    values per cell. Every maximum is taken in a fixed order: the reach does not depend on the
+    thread count. (The ceiling forgives 1e-12 of a cell, so that equal h's of a cell's size
+    give their exact reach: a pair that far out would weigh W(2 h (1 - 1e-12)), nothing at
+    double precision.) Measured on the graded wedge of 40,672 particles on 182,952 cells: 3.0
+    ms a call, against 4.8-8.4 ms for van Herk and Gil-Werman's windows, which gave the same
+    reaches."""
+    nx, ny, k = grid.nx, grid.ny, grid.reach
+    hmax, near = scratch[0], scratch[1]
+    for c in nb.prange(nx * ny):
+        top = 0.0
+        for i in range(cell_start[c], cell_start[c + 1]):
+            top = max(top, hs[i])
+        hmax[c] = top
+    for cy in nb.prange(ny):
+        for cx in range(nx):
+            top = 0.0
+            for x in range(max(cx - k, 0), min(cx + k, nx - 1) + 1):
+                top = max(top, hmax[cy * nx + x])
+            near[cy * nx + cx] = top
+    for cy in nb.prange(ny):
+        for cx in range(nx):
+            c = cy * nx + cx
+            if cell_start[c] == cell_start[c + 1]:
+                continue
+            top = 0.0
+            for y in range(max(cy - k, 0), min(cy + k, ny - 1) + 1):
+                top = max(top, near[y * nx + cx])
+            span = (hmax[c] + top) / grid.size
+            reach[c] = min(int(np.ceil(span * (1.0 - 1e-12))), k)

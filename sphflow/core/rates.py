@@ -41,7 +41,7 @@ from collections import namedtuple
 
 import numba as nb
 
-from .cells import cell_of, row_span, stencil_rows
+from .cells import cell_of, row_span, row_span_at, stencil_rows, stencil_rows_at
 from .eos import density, pressure
 from .fields import AX, AY, DRHO, FLUID, KIND, M, P, PR, RHO, TR, U, V, VMAX_MU, WALL, X, Y
 from .kernels import SUPPORT, kernel_f, kernel_w
@@ -244,13 +244,14 @@ def wall_pressure(f, w, ik, cell_start, grid, c, kernel, varh, hs):
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting, conc,
-                varh, hs):
+                varh, hs, reach_of):
     """Continuity and momentum rates of every fluid particle (gather over all neighbours);
     with ``shifting``, its concentration sums too (``conc[0:3]``) and whether a wall or body
     particle is within its support (``conc[WALL_ROW]``). With ``varh`` (a literal) each
     particle has its own smoothing length, ``hs`` in the sorted order, and a pair takes the
-    mean of its two (``core.multires``; the grid's cells must hold the largest support);
-    without it ``hs`` is not read."""
+    mean of its two (``core.multires``), each particle searching the cells of its own cell's
+    reach (``reach_of``, ``cells.cell_reach``); without it ``hs`` and ``reach_of`` are not
+    read."""
     kernel = nb.literally(kernel)
     use_delta = nb.literally(use_delta)
     tensile = nb.literally(tensile)
@@ -287,9 +288,17 @@ def fluid_rates(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls
         cgy = 0.0
         cdiv = 0.0
         touch = 0.0
-        ry0, ry1 = stencil_rows(cy, grid)
+        if varh:  # the cells this particle's pairs need
+            rc = reach_of[cy * grid.nx + cx]
+            ry0, ry1 = stencil_rows_at(cy, grid, rc)
+        else:
+            rc = grid.reach
+            ry0, ry1 = stencil_rows(cy, grid)
         for ry in range(ry0, ry1):
-            j0, j1 = row_span(cell_start, grid, ry, cx)
+            if varh:
+                j0, j1 = row_span_at(cell_start, grid, ry, cx, rc)
+            else:
+                j0, j1 = row_span(cell_start, grid, ry, cx)
             for j in range(j0, j1):
                 dx = xi - x[j]
                 dy = yi - y[j]

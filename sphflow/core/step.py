@@ -121,7 +121,30 @@ class Stepper:
             self.f[row] = val
         self.ik[KIND] = kind
         self.ik[PID] = np.arange(n)
-        self.grid = cells.Grid.over(*box, SUPPORT * params.h, cells.REACH)
+        # with ``own_h`` each particle has a smoothing length of its own, from its mass
+        # (``core.multires``; params.h is then the largest, params.dx its spacing), and the
+        # cells are the smallest h's: each cell's reach (``cells.cell_reach``, after every
+        # sort) spans what its particles' pairs need, the grid's that of the largest
+        self.hs = None
+        self._no_hs = np.zeros(1)
+        self.h_min = params.h  # the time step's h
+        reach = cells.REACH
+        if own_h:
+            if params.shifting > 0.0:
+                raise ValueError("a smoothing length per particle is built without shifting "
+                                 "(issue 32)")
+            self.hs = np.zeros(n)
+            multires.smoothing_lengths(self.f, params.h / params.dx, params.rho0, self.hs)
+            self.h_min = float(self.hs.min())  # the masses, so the h's, never change
+            # cells of about the smallest h (any size is right: each cell's reach is
+            # counted from the h's, the grid's from the largest), not smaller for a few
+            # particles a little finer than their level (a body's corners)
+            reach = max(cells.REACH, round(SUPPORT * params.h / self.h_min))
+        self.grid = cells.Grid.over(*box, SUPPORT * params.h, reach)
+        ncells = self.grid.ncells
+        # each cell's reach (unread without own_h) and the scratch of its maxima
+        self.reach_of = np.full(ncells if own_h else 1, self.grid.reach, dtype=np.int64)
+        self._reach_scratch = np.zeros((2, ncells if own_h else 0))  # cells.cell_reach's
         self.keys = np.zeros(n, dtype=np.int64)
         self.order = np.zeros(n, dtype=np.int64)
         self.cell_start = np.zeros(self.grid.ncells + 1, dtype=np.int64)
@@ -157,18 +180,6 @@ class Stepper:
             h=params.h, c0=params.c0, rho0=params.rho0, b=params.b, alpha=params.alpha,
             delta=params.delta, gx=params.gx, gy=params.gy, eps=params.tensile,
             inv_wdx=self.inv_wdx, alpha_wall=params.wall_alpha, wx0=wx0, wx1=wx1, wy0=wy0)
-        # with ``own_h`` each particle has a smoothing length of its own, from its mass
-        # (``core.multires``; params.h is then the largest, params.dx its spacing)
-        self.hs = None
-        self._no_hs = np.zeros(1)
-        self.h_min = params.h  # the time step's h
-        if own_h:
-            if self.use_shifting:
-                raise ValueError("a smoothing length per particle is built without shifting "
-                                 "(issue 32)")
-            self.hs = np.zeros(n)
-            multires.smoothing_lengths(self.f, params.h / params.dx, params.rho0, self.hs)
-            self.h_min = float(self.hs.min())  # the masses, so the h's, never change
         self.limits = (0.0, 0.0, 0.0)
         self.evaluations = 0
         self._point_passes = {}  # the compiled core.probe passes (_point_pass)
@@ -228,11 +239,14 @@ class Stepper:
                 scale, speed_floor, self.params.shifting_walls == "hold", self.shift)
 
     def _rate_args(self, shifting=False, own_h=None):
-        """The pair loops' arguments before their strategy's (``_rate_extra``); ``own_h``: a
-        (varh, hs) in place of the stepper's (``_own_h``)."""
+        """The pair loops' arguments before their strategy's (``_rate_extra``): with the
+        stepper's (varh, hs) and cells' reach, or ``own_h``, a (varh, hs) of the caller's, and
+        the grid's reach in every cell."""
+        h = self._own_h() + (self.reach_of,) if own_h is None else \
+            (*own_h, np.full(self.grid.ncells, self.grid.reach, dtype=np.int64))
         return (self.f, self.w, self.ik, self.cell_start, self.grid, self.constants,
                 self.params.kernel, self.use_delta, self.use_tensile, self.walls, shifting,
-                self.shift) + (own_h or self._own_h())
+                self.shift) + h
 
     # -- phases -------------------------------------------------------------------------
     def sort(self, rows=REORDER_HALF, predict_dt=None):
@@ -260,6 +274,8 @@ class Stepper:
         if self.hs is not None:  # the smoothing lengths in the new order (from the masses)
             p = self.params
             multires.smoothing_lengths(self.f, p.h / p.dx, p.rho0, self.hs)
+            cells.cell_reach(self.cell_start, self.hs, self.grid, self._reach_scratch,
+                             self.reach_of)
 
     def sort_by_bands(self, bands):
         """The parallel sort of ``keys`` from the previous order ``cell_start_old`` into

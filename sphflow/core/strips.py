@@ -144,7 +144,7 @@ def _start_rates(f, w, ik, gx, gy, shifting, conc):
 
 @nb.njit(cache=True)
 def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, kernel, use_delta,
-                tensile, walls, shifting, conc, varh, hs):
+                tensile, walls, shifting, conc, varh, hs, reach_of):
     """The half-stencil pair loop over the cells cy0:cy1 x cx0:cx1, in grid order, for the
     run's ``Constants`` c and the grid's ``reach``: each pair (i, j) computed once and applied
     to both particles (to fluid ones only). Particle i's partners are the later particles of
@@ -152,7 +152,8 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
     cells cx - reach .. cx + reach of each of the ``reach`` rows above, in that order. With
     ``shifting`` the pairs' concentration terms go into ``conc`` too. With ``varh`` each
     particle has its own smoothing length ``hs`` and a pair takes the mean of its two
-    (``core.multires``; the grid's cells hold the largest support).
+    (``core.multires``), and each cell its own reach (``reach_of``, ``cells.cell_reach``: a
+    pair is found from the earlier of its two cells, whose reach covers it).
 
     Particle i's sums stay in locals across its partners and are stored once after them: no
     partner is i, so they are the same additions in the same order, bitwise. The pair's body is
@@ -174,9 +175,10 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
         row = cy * ncx
         for cx in range(cx0, cx1):
             cell = row + cx
-            x_lo = max(cx - reach, 0)
-            x_hi = min(cx + reach, ncx - 1) + 1
-            y_hi = min(cy + reach + 1, ncy)
+            rc = reach_of[cell] if varh else reach
+            x_lo = max(cx - rc, 0)
+            x_hi = min(cx + rc, ncx - 1) + 1
+            y_hi = min(cy + rc + 1, ncy)
             right_end = cell_start[row + x_hi]
             for i in range(cell_start[cell], cell_start[cell + 1]):
                 ki = kind[i]
@@ -341,7 +343,7 @@ def _cell_block(f, w, ik, cell_start, ncx, ncy, reach, cy0, cy1, cx0, cx1, c, ke
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
-                       conc, varh, hs, rows, orders):
+                       conc, varh, hs, reach_of, rows, orders):
     """Continuity and momentum rates of every fluid particle by symmetric pair updates over
     strips of ``rows`` cell rows (same arguments as ``rates.fluid_rates`` plus ``rows`` and
     ``orders = strip_orders(ncy, rows)``)."""
@@ -377,12 +379,14 @@ def fluid_rates_strips(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             cy0, cy1, cx0, cx1 = _block_span(2 * orders[colour, k] + colour, ncx, ncy, rows,
                                              ncx)
             _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
-                        kernel, use_delta, tensile, walls, shifting, conc, varh, hs)
+                        kernel, use_delta, tensile, walls, shifting, conc, varh, hs,
+                        reach_of)
 
 
 @nb.njit(parallel=True, cache=True)
 def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile, walls, shifting,
-                       conc, varh, hs, rows, cols, orders, counts, weights, cuts, threads):
+                       conc, varh, hs, reach_of, rows, cols, orders, counts, weights, cuts,
+                       threads):
     """``fluid_rates_strips`` over blocks of ``rows`` x ``cols`` cells in four colours:
     ``orders, counts = block_orders(ncx, ncy, rows, cols)``, room for the ``block_weights``
     (one per block) and for the ``share_cuts`` of the ``threads`` in use (shape
@@ -402,7 +406,8 @@ def fluid_rates_blocks(f, w, ik, cell_start, grid, c, kernel, use_delta, tensile
             for k in range(cuts[colour, t], cuts[colour, t + 1]):
                 cy0, cy1, cx0, cx1 = _block_span(orders[colour, k], ncx, ncy, rows, cols)
                 _cell_block(f, w, ik, cell_start, ncx, ncy, grid.reach, cy0, cy1, cx0, cx1, c,
-                            kernel, use_delta, tensile, walls, shifting, conc, varh, hs)
+                            kernel, use_delta, tensile, walls, shifting, conc, varh, hs,
+                            reach_of)
 
 
 @nb.njit(inline="always", cache=True)

@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from sphflow.core.cells import (Grid, band_bounds, cell_keys, counting_sort, resort,
+from sphflow.core.cells import (Grid, cell_of, band_bounds, cell_keys, counting_sort, resort,
                                 row_span, sort_by_bands, sorted_keys_of, stencil_rows)
 from sphflow.core.fields import NF, NI, X, Y
 from tests.helpers import sorted_into_cells
@@ -123,3 +123,31 @@ def test_bands_hold_about_equal_particle_counts():
     bounds = np.zeros(3, dtype=np.int64)
     band_bounds(old_start, grid.nx, grid.ny, bounds)
     np.testing.assert_array_equal(bounds, [0, 2, 10])  # 180 and 220 of the 400 particles
+
+
+def test_each_cells_reach_covers_every_pair_of_particles_of_their_own_size():
+    """Particles of two sizes (h and 4 h, the coarse ones in a band across the box) on cells of
+    the small h: every pair within h_i + h_j lies within the reach of both of its cells, and
+    cells far from the coarse particles reach 2 cells, not the grid's 8."""
+    from sphflow.core.cells import cell_reach
+
+    rng = np.random.default_rng(3)
+    n = 3000
+    x, y = rng.uniform(0.0, 1.0, n), rng.uniform(0.0, 1.0, n)
+    h = np.where((y > 0.45) & (y < 0.55), 0.04, 0.01)
+    grid = Grid.over(0.0, 0.0, 1.0, 1.0, 2 * 0.04, 8)  # cells of 0.01, reach 8
+    keys = np.array([cell_of(a, b, grid)[1] * grid.nx + cell_of(a, b, grid)[0]
+                     for a, b in zip(x, y)])
+    order = np.argsort(keys, kind="stable")
+    x, y, h, keys = x[order], y[order], h[order], keys[order]
+    cell_start = np.searchsorted(keys, np.arange(grid.ncells + 1))
+    reach = np.zeros(grid.ncells, dtype=np.int64)
+    cell_reach(cell_start, h, grid, np.zeros((2, grid.ncells)), reach)
+    cx, cy = keys % grid.nx, keys // grid.nx
+    r = np.hypot(x[:, None] - x[None], y[:, None] - y[None])
+    i, j = np.nonzero((r < h[:, None] + h[None]) & (r > 0))
+    apart = np.maximum(np.abs(cx[i] - cx[j]), np.abs(cy[i] - cy[j]))
+    assert (apart <= reach[keys[i]]).all() and (apart <= reach[keys[j]]).all()
+    assert apart.max() > 2  # the coarse pairs need more than the fine cells' reach
+    far = np.unique(keys[np.abs(y - 0.5) > 0.15])  # more than k cells from the band
+    assert (reach[far] == 2).all() and reach.max() == 8

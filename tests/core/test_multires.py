@@ -28,7 +28,8 @@ def _rates(st, hs, shifting=False):
     return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
 
 
-def _uniform_rates(st, shifting=False):
+def _stepper_rates(st, shifting=False):
+    """The same from the stepper's own loop (uniform unless it has ``own_h``)."""
     st.compute_rates(shifting)
     return tuple(st.f[r].copy() for r in (AX, AY, DRHO)) + (st.w[VMAX_MU].copy(),)
 
@@ -40,7 +41,7 @@ def test_equal_smoothing_lengths_give_bitwise_the_uniform_loops_rates(tensile, s
     st = cloud(wall_layers=3, delta=0.1, gy=-9.81, tensile=tensile, wall_alpha=0.05,
                wall_viscosity=wall_viscosity, shifting=0.5 if shifting else 0.0)
     st.sort()
-    uniform = _uniform_rates(st, shifting)
+    uniform = _stepper_rates(st, shifting)
     varh = _rates(st, np.full(st.n, st.params.h), shifting)
     for a, b in zip(uniform, varh):
         np.testing.assert_array_equal(a, b)
@@ -56,14 +57,14 @@ def test_a_run_at_a_smaller_h_is_the_uniform_loop_at_that_h():
     st.sort()
     ref.sort()
     got = _rates(st, np.full(st.n, small))
-    want = _uniform_rates(ref)
+    want = _stepper_rates(ref)
     pid_st, pid_ref = st.ik[1], ref.ik[1]
     back = np.argsort(pid_st)[pid_ref]  # st's slot of each of ref's particles
     fluid = ref.ik[KIND] == FLUID
     for a, b in zip(got, want):
         np.testing.assert_allclose(a[back][fluid], b[fluid], rtol=1e-10, atol=1e-9)
     # and the smoothing length matters: the run's own h gives other rates
-    assert not np.allclose(_uniform_rates(st)[0][back][fluid], want[0][fluid], rtol=1e-3)
+    assert not np.allclose(_stepper_rates(st)[0][back][fluid], want[0][fluid], rtol=1e-3)
 
 
 def _walls_pressure(st, hs=None):
@@ -178,9 +179,47 @@ def test_the_symmetric_loops_of_two_sizes_give_the_gathers_rates(parallel):
     want = _rates(ref, hs)
     for a, b in zip(_rates(st, hs), want):
         np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
-    uniform = _uniform_rates(st)
+    uniform = _stepper_rates(st)
     for a, b in zip(_rates(st, np.full(st.n, st.params.h)), uniform):
         np.testing.assert_array_equal(a, b)
+
+
+def _halves(parallel, own_h, seed=8):
+    """A random fluid cloud, its left half of particles at half the spacing (h 0.65 dx, the
+    right half's 1.3 dx), sorted: with ``own_h`` on cells of the small h (``cells.cell_reach``),
+    without it on the grid of the large one."""
+    from sphflow.core.step import Stepper
+    from tests.helpers import params
+
+    rng = np.random.default_rng(seed)
+    n = 500
+    x, y = rng.uniform(0.0, 0.2, n), rng.uniform(0.0, 0.2, n)
+    m = np.where(x < 0.1, 1000.0 * (DX / 2) ** 2, 1000.0 * DX * DX)
+    st = Stepper(x, y, rng.normal(0, 0.1, n), rng.normal(0, 0.1, n), np.full(n, 1000.0), m,
+                 np.zeros(n, dtype=np.int8), (-0.05, -0.05, 0.25, 0.25),
+                 params(parallel=parallel, delta=0.1), own_h=own_h)
+    st.sort()
+    return st
+
+
+@pytest.mark.parametrize("parallel", ["gather", "strips"])
+def test_cells_of_the_smallest_h_give_the_rates_of_cells_of_the_largest(parallel):
+    """The stepper's own cells (the small h's, each cell's reach its pairs' need) against the
+    large h's grid with its full reach: the same pairs, so the same rates to round-off (the
+    candidates come in another order); and the fine particles search fewer cells."""
+    st = _halves(parallel, own_h=True)
+    ref = _halves(parallel, own_h=False)
+    hs = np.zeros(ref.n)
+    smoothing_lengths(ref.f, 1.3, 1000.0, hs)
+    want = _rates(ref, hs)
+    got = _stepper_rates(st)
+    back = np.argsort(st.ik[1])[ref.ik[1]]  # st's slot of each of ref's particles
+    for a, b in zip(got, want):
+        np.testing.assert_allclose(a[back], b, rtol=1e-9, atol=1e-9 * np.abs(b).max())
+    assert st.grid.reach == 4 and st.grid.size == pytest.approx(0.65 * DX)
+    full = np.diff(st.cell_start) > 0
+    assert st.reach_of[full].min() == 2 and st.reach_of[full].max() == 4
+    same_on_thread_counts(lambda: _stepper_rates(st))
 
 
 def test_smoothing_lengths_follow_the_mass():
