@@ -19,19 +19,19 @@ the mean h), the force on a body (``body.body_forces``, the same literal: each p
 reaction of the fluid's), the gauges and the body's surface stations (``core.probe``, the same
 literal: a point at the smallest h), the graded layout of a tank's water (``scenes.graded``),
 ``smoothing_lengths``, and the stepper's option (``Stepper(..., own_h=True)``: the h's after
-every sort, the time step from the smallest; the cell grid of params.h, the largest). Measured
-(docs/record, "variable resolution"): an abrupt change of size stirs a still tank; with wall
-layers at the spacing of the water beside them and about eight rows graded from one spacing to
-the other, it stays as still as a uniformly fine tank (``analysis/two_level_tank.py --walls``);
-a forced 30-degree wedge in a graded tank reads the uniformly fine tank's pressure profile
-within 2.4% of Cp_max with 40% of its particles in 0.57 of the loop time
-(``analysis/refined_wedge.py``).
+every sort, the time step from the smallest; cells of about the smallest h, each with the reach
+its pairs need). Measured (docs/record, "variable resolution"): an abrupt change of size stirs
+a still tank; with wall layers at the spacing of the water beside them and about eight rows
+graded from one spacing to the other, it stays as still as a uniformly fine tank
+(``analysis/two_level_tank.py --walls``); a forced 30-degree wedge in a graded tank reads the
+uniformly fine tank's pressure profile within 2.5% of Cp_max with 27-40% of its particles in
+0.42-0.52 of the loop time (``analysis/refined_wedge.py``).
 
 Not built yet (issue 32): the shifting's distances, the config's switch (``refine.*``) with the
 scenes' regions and their wall and body layers at the local spacing
-(``analysis/refined_wedge.py`` is the wedge's prototype), and a neighbour search that spares
-fine particles the coarse cells (a graded wedge of two levels took longer than one of one
-level: docs/record).
+(``analysis/refined_wedge.py`` is the wedge's prototype), a grid per level (the stepper's cells
+are the smallest h's everywhere, each with its own reach: ``cells.cell_reach``) and a time
+step per level.
 """
 
 import numba as nb
