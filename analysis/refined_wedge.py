@@ -85,7 +85,7 @@ def refined_particles(scene, dx_c, levels, ratio, rows, layers, rho0, region):
 
 def run_refined(spec, plan_f, levels, ratio, rows, out_dir, parallel="strips"):
     """The refined run of the fine plan ``plan_f``'s scene into ``out_dir`` with the pair loop
-    ``parallel``: its simulation, final record and particles."""
+    ``parallel``: its simulation."""
     from sphflow.core.step import Stepper
     from sphflow.run import provenance, simulation, threads_in_use
 
@@ -108,28 +108,20 @@ def run_refined(spec, plan_f, levels, ratio, rows, out_dir, parallel="strips"):
         attrs = {**provenance(spec, plan, parts), "refine_levels": levels,
                  "refine_ratio": ratio, "refine_rows": rows}
         out_dir.mkdir(parents=True, exist_ok=True)
-        sim, record = simulation(spec, plan, st, parts, out_dir, attrs, compile_s)
+        sim, _ = simulation(spec, plan, st, parts, out_dir, attrs, compile_s)
         sim.run()
-    return sim, record, parts
-
-
-def scores_of(out_dir):
-    """The run's attributes of series.nc: its scores, steps and loop seconds."""
-    import netCDF4
-
-    with netCDF4.Dataset(out_dir / "series.nc") as ds:
-        return {k: ds.getncattr(k) for k in ds.ncattrs()}
+    return sim
 
 
 def mean_profile(out_dir, scene, rho0, dx):
-    """The similarity window's mean Cp against eta on a fixed eta grid (0 to 2)."""
-    import xarray as xr
+    """The similarity window's mean Cp at 40 heights eta from 0.05 to 2."""
+    from sphflow.store import open_surface
 
-    surface = xr.open_dataset(out_dir / "surface.nc")
-    tau, cp, eta = scene.similarity_profiles(surface, rho0, dx)
+    with open_surface(out_dir) as surface:
+        _, cp, eta = scene.similarity_profiles(surface, rho0, dx)
     grid = np.linspace(0.05, 2.0, 40)
     rows = [np.interp(grid, e, c, left=np.nan, right=np.nan) for c, e in zip(cp, eta)]
-    return grid, np.nanmean(np.array(rows), axis=0)
+    return np.nanmean(np.array(rows), axis=0)
 
 
 def main(argv=None):
@@ -149,6 +141,7 @@ def main(argv=None):
     from sphflow.config import run_spec
     from sphflow.preflight import plan as plan_of
     from sphflow.run import run
+    from sphflow.store import open_series
 
     base = ["scene=wedge_forced", f"scene.deadrise={a.deadrise}", "scene.gravity=false",
             f"t_end={a.t_end}", "output.progress=off", "output.checkpoint_minutes=0"]
@@ -161,8 +154,9 @@ def main(argv=None):
     rows = []
 
     def row(name, directory, dx):
-        s = scores_of(directory)
-        _, prof = mean_profile(directory, scene, plan_f.params.rho0, dx)
+        with open_series(directory) as series:  # its scores, steps and loop seconds
+            s = dict(series.attrs)
+        prof = mean_profile(directory, scene, plan_f.params.rho0, dx)
         rows.append((name, int(s["n_fluid"]), dx, int(s["steps"]), float(s["wall_time_s"]), s,
                      prof))
 
@@ -182,7 +176,7 @@ def main(argv=None):
     for parallel in a.parallel.split(","):
         for lv in levels:
             d = out / f"refined_{lv}_{parallel}"
-            sim, _, _ = run_refined(spec_f, plan_f, lv, a.ratio, a.rows, d, parallel)
+            sim = run_refined(spec_f, plan_f, lv, a.ratio, a.rows, d, parallel)
             row(f"graded, {lv} level(s) of x{a.ratio}, {a.rows} rows, {parallel}", d, plan_f.dx)
             print(f"refined {lv} {parallel}: {sim.status} {sim.message or ''}", flush=True)
     ref_prof = next((r[6] for r in rows if r[0] == "uniform fine, strips"), None)
